@@ -1,0 +1,165 @@
+"""Contact detection of a scene: cell-grid broad phase, then polygon-polygon and
+polygon-wall narrow phases. Only what the scene declares runs: no wall pass
+without walls, no periodic images without a period."""
+from dataclasses import dataclass
+
+import numpy as np
+
+from granular_slip.contact import _broad, _narrow
+
+MAX_VERTICES = 64
+
+
+@dataclass
+class Contacts:
+    """Contact points found at one configuration (views into detector buffers).
+
+    Attributes
+    ----------
+    bodies : ndarray of shape (n_contacts, 2), int64
+        Body indices; a wall side is ``-1 - wall_index``.
+    keys : ndarray of shape (n_contacts,), int64
+        Identity of the point (bodies, face, slot) used to warm-start impulses.
+    points, normals : ndarray of shape (n_contacts, 2)
+        Contact points [m] and unit normals from body 0 to body 1.
+    gaps : ndarray of shape (n_contacts,)
+        Signed gaps [m], negative when overlapping.
+    arms : ndarray of shape (n_contacts, 2, 2)
+        Vectors from each body's centre to the point [m].
+    """
+
+    bodies: np.ndarray
+    keys: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    gaps: np.ndarray
+    arms: np.ndarray
+
+    @property
+    def n_contacts(self):
+        return self.keys.shape[0]
+
+
+def edge_normals(local_vertices, offsets):
+    """Outward unit normal of every edge k -> k+1 of every polygon.
+
+    Returns ndarray of shape (n_vertices, 2).
+    """
+    nxt = np.arange(local_vertices.shape[0]) + 1
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    edges = local_vertices[nxt] - local_vertices
+    normals = np.column_stack((edges[:, 1], -edges[:, 0]))
+    return np.ascontiguousarray(normals / np.linalg.norm(normals, axis=1)[:, None])
+
+
+class ContactDetector:
+    """Finds the contact points of a fixed set of polygons and walls.
+
+    Parameters
+    ----------
+    local_vertices : ndarray of shape (n_vertices, 2)
+        Body-frame vertices, counter-clockwise, centroid at the origin [m].
+    offsets : ndarray of shape (n_bodies + 1,), int64
+    wall_points, wall_normals : ndarray of shape (n_walls, 2)
+        Wall lines [m] and unit normals into the grains.
+    periodic_length : float or None
+        Period along x [m].
+    """
+
+    def __init__(self, local_vertices, offsets, wall_points, wall_normals, periodic_length):
+        self.local_vertices = np.ascontiguousarray(local_vertices, dtype=np.float64)
+        self.offsets = np.ascontiguousarray(offsets, dtype=np.int64)
+        if np.max(np.diff(self.offsets)) > MAX_VERTICES:
+            raise ValueError(f"polygons may have at most {MAX_VERTICES} vertices")
+        self.local_normals = edge_normals(self.local_vertices, self.offsets)
+        owner = np.repeat(np.arange(self.n_bodies), np.diff(self.offsets))
+        self.radii = np.zeros(self.n_bodies)
+        np.maximum.at(self.radii, owner, np.linalg.norm(self.local_vertices, axis=1))
+        self.wall_points = np.ascontiguousarray(wall_points, dtype=np.float64).reshape(-1, 2)
+        self.wall_normals = np.ascontiguousarray(wall_normals, dtype=np.float64).reshape(-1, 2)
+        self.periodic_length = periodic_length
+        self.world_vertices = np.empty_like(self.local_vertices)
+        self.world_normals = np.empty_like(self.local_vertices)
+        self._cell_of = np.empty(self.n_bodies, dtype=np.int64)
+        self._sorted = np.empty(self.n_bodies, dtype=np.int64)
+        self._cell_start = np.empty(1, dtype=np.int64)
+        self._pairs = np.empty((4 * self.n_bodies + 16, 2), dtype=np.int64)
+        self._shifts = np.empty(4 * self.n_bodies + 16)
+        self._allocate_contacts(2 * self._pairs.shape[0] + self._wall_rows())
+
+    @property
+    def n_bodies(self):
+        return self.offsets.shape[0] - 1
+
+    def _wall_rows(self):
+        return self.wall_points.shape[0] * self.local_vertices.shape[0]
+
+    def _allocate_contacts(self, capacity):
+        self._bodies = np.empty((capacity, 2), dtype=np.int64)
+        self._keys = np.empty(capacity, dtype=np.int64)
+        self._points = np.empty((capacity, 2))
+        self._normals = np.empty((capacity, 2))
+        self._gaps = np.empty(capacity)
+        self._arms = np.empty((capacity, 2, 2))
+
+    def cell_size(self, alert):
+        """Edge of the broad-phase cells for an alert distance [m]."""
+        return 2.0 * float(np.max(self.radii)) + alert
+
+    def detect(self, positions, angles, alert):
+        """Contacts of the configuration (positions, angles).
+
+        Parameters
+        ----------
+        positions : ndarray of shape (n_bodies, 2), C-contiguous float64
+            Centres [m]; x in [0, periodic_length) when periodic.
+        angles : ndarray of shape (n_bodies,)
+            Orientations [rad].
+        alert : float
+            Points with gap <= alert are kept [m].
+
+        Returns
+        -------
+        Contacts
+        """
+        _narrow.transform(self.local_vertices, self.local_normals, self.offsets,
+                          positions, angles, self.world_vertices, self.world_normals)
+        n_pairs = self._candidate_pairs(positions, alert)
+        needed = 2 * n_pairs + self._wall_rows()
+        if needed > self._keys.shape[0]:
+            self._allocate_contacts(2 * needed)
+        buffers = (self._bodies, self._keys, self._points, self._normals, self._gaps, self._arms)
+        count = 0
+        if n_pairs:
+            scale = float(np.max(self.radii))
+            count = _narrow.polygon_contacts(
+                self.world_vertices, self.world_normals, self.offsets, positions,
+                self._pairs, self._shifts, n_pairs, alert, 1e-9 * scale, *buffers)
+        if self.wall_points.shape[0]:
+            count = _narrow.wall_contacts(
+                self.world_vertices, self.offsets, positions, self.radii,
+                self.wall_points, self.wall_normals, alert, count, *buffers)
+        return Contacts(*(b[:count] for b in buffers))
+
+    def _candidate_pairs(self, positions, alert):
+        if self.n_bodies < 2:
+            return 0
+        cell = self.cell_size(alert)
+        period = self.periodic_length or 0.0
+        if period and period < 3 * cell:
+            raise ValueError(
+                f"periodic_length = {period:.6g} m must be >= 3 broad-phase cells "
+                f"(3 x {cell:.6g} m: two largest bounding diameters plus the alert distance)")
+        n_cells = _broad.grid_cells(positions, cell, period)
+        if n_cells > 64 * self.n_bodies + 1024:
+            raise FloatingPointError(
+                f"the bodies spread over {n_cells} broad-phase cells: a body has escaped the packing")
+        if self._cell_start.shape[0] < n_cells + 1:
+            self._cell_start = np.empty(2 * n_cells + 1, dtype=np.int64)
+        while True:
+            n_pairs = _broad.cell_pairs(positions, self.radii, cell, alert, period, self._cell_of,
+                                        self._cell_start, self._sorted, self._pairs, self._shifts)
+            if n_pairs <= self._pairs.shape[0]:
+                return n_pairs
+            self._pairs = np.empty((2 * n_pairs, 2), dtype=np.int64)
+            self._shifts = np.empty(2 * n_pairs)

@@ -1,0 +1,276 @@
+"""Moreau-Jean time stepping of a scene.
+
+One step from t_i to t_i + dt:
+
+1. detect contacts at the configuration q_i (gap <= alert distance);
+2. free velocities v_free = v_i + dt g;
+3. impulses r by nonlinear Gauss-Seidel on the exact Signorini-Coulomb law,
+   warm-started from the previous step (see ``solver/_nlgs.pyx``);
+4. v_{i+1} = v_free + M^-1 H r, q_{i+1} = q_i + dt ((1 - theta) v_i + theta v_{i+1}).
+"""
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from granular_slip.contact import ContactDetector
+from granular_slip.frame import Frame
+from granular_slip.solver import GaussSeidel, SolverSettings
+from granular_slip.validation import check_range
+
+
+class SimulationError(RuntimeError):
+    """The state became invalid (NaN, runaway velocity): names the step and bodies."""
+
+
+@dataclass
+class StepStatistics:
+    """Per-step solver statistics of a run, one entry per step (NumPy arrays)."""
+
+    iterations: np.ndarray
+    first_norm: np.ndarray
+    second_norm: np.ndarray
+    converged: np.ndarray
+    n_contacts: np.ndarray
+
+    @property
+    def n_steps(self):
+        return self.iterations.shape[0]
+
+    @property
+    def n_unconverged(self):
+        """Steps that reached the iteration cap."""
+        return int(np.count_nonzero(~self.converged))
+
+
+class Simulation:
+    """Integrates a :class:`~granular_slip.scene.Scene` in time.
+
+    Parameters
+    ----------
+    scene : Scene
+    dt : float
+        Time step [s] > 0.
+    theta : float
+        Moreau-Jean parameter in [0.5, 1].
+    solver : SolverSettings, optional
+        Gauss-Seidel settings (tolerance, iteration cap, criterion, sweep order).
+    alert_distance : float, optional
+        Contacts with a gap below it are handed to the solver [m]; default 2 % of
+        the smallest diameter. Each step it is raised to at least 4 dt times the
+        largest vertex speed, so no approaching pair is missed.
+    max_displacement : float
+        A body moving more than this fraction of the smallest diameter in one
+        step stops the run (runaway velocity), in (0, 1].
+
+    Attributes
+    ----------
+    positions : ndarray of shape (n_bodies, 2)
+        Centres of mass [m].
+    angles : ndarray of shape (n_bodies,) [rad]
+    velocities : ndarray of shape (n_bodies, 2) [m/s]
+    omegas : ndarray of shape (n_bodies,) [rad/s]
+    time : float
+        Simulated time [s].
+    step_count : int
+    timings : dict
+        Cumulative wall seconds spent in 'detection' and 'solver'.
+    """
+
+    def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.25):
+        self.dt = check_range("dt", dt, low=0.0, low_open=True)
+        self.theta = check_range("theta", theta, low=0.5, high=1.0)
+        self.settings = solver if solver is not None else SolverSettings()
+        self.max_displacement = check_range("max_displacement", max_displacement, low=0.0, high=1.0,
+                                            low_open=True)
+        compiled = scene.compiled()
+        self.scene = compiled
+        if alert_distance is None:
+            alert_distance = 0.02 * float(np.min(compiled.diameters))
+        self.alert_distance = check_range("alert_distance", alert_distance, low=0.0, low_open=True)
+        self.n_bodies = compiled.masses.shape[0]
+        self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,
+                                        compiled.wall_points, compiled.wall_normals,
+                                        compiled.periodic_length)
+        self.solver = GaussSeidel(self.settings, compiled.gravity)
+        n = self.n_bodies
+        # the extra last row is the static body every wall contact refers to
+        self._state = np.zeros((n + 1, 3))
+        self._state[:n, :2] = compiled.velocities
+        self._state[:n, 2] = compiled.omegas
+        self._inverse_mass = np.zeros((n + 1, 2))
+        self._inverse_mass[:n, 0] = 1.0 / compiled.masses
+        self._inverse_mass[:n, 1] = 1.0 / compiled.inertias
+        self._gravity_step = np.zeros((n + 1, 3))
+        self._gravity_step[:n, :2] = compiled.gravity * self.dt
+        # material of a contact side: body b at [b], wall w (side -1 - w) at [-1 - w]
+        self._side_materials = np.concatenate((compiled.body_materials, compiled.wall_materials[::-1]))
+        self.positions = np.ascontiguousarray(compiled.positions.copy())
+        self.angles = np.ascontiguousarray(compiled.angles.copy())
+        self.time = 0.0
+        self.step_count = 0
+        self.timings = {"detection": 0.0, "solver": 0.0}
+        self._contacts = None
+        self._stats = []
+
+    # ------------------------------------------------------------------ state
+    @property
+    def velocities(self):
+        return self._state[: self.n_bodies, :2]
+
+    @property
+    def omegas(self):
+        return self._state[: self.n_bodies, 2]
+
+    @property
+    def masses(self):
+        return self.scene.masses
+
+    @property
+    def contacts(self):
+        """Contacts of the last step (:class:`~granular_slip.contact.Contacts`) or None."""
+        return self._contacts
+
+    @property
+    def impulses(self):
+        """(normal, tangential) impulses of the last step's contacts, (n_contacts, 2) [N s/m]."""
+        return self.solver.impulses
+
+    def kinetic_energy(self):
+        """Translational plus rotational kinetic energy [J/m]."""
+        v = self._state[: self.n_bodies]
+        return 0.5 * float(np.sum(self.scene.masses * (v[:, 0] ** 2 + v[:, 1] ** 2))
+                           + np.sum(self.scene.inertias * v[:, 2] ** 2))
+
+    def momentum(self):
+        """Total linear momentum (p_x, p_y) [kg m/s per m]."""
+        return self.scene.masses @ self.velocities
+
+    @property
+    def statistics(self):
+        """Per-step solver statistics since the start (:class:`StepStatistics`)."""
+        stats = np.array(self._stats, dtype=np.float64).reshape(-1, 5)
+        return StepStatistics(
+            iterations=stats[:, 0].astype(np.int64),
+            first_norm=stats[:, 1],
+            second_norm=stats[:, 2],
+            converged=stats[:, 3].astype(bool),
+            n_contacts=stats[:, 4].astype(np.int64),
+        )
+
+    # --------------------------------------------------------------- stepping
+    def run(self, n_steps, *, callback=None):
+        """Advance ``n_steps`` steps; ``callback(self)`` after each one if given.
+
+        Returns
+        -------
+        StepStatistics
+            Statistics of these steps only.
+        """
+        start = len(self._stats)
+        for _ in range(int(n_steps)):
+            self.step()
+            if callback is not None:
+                callback(self)
+        stats = self.statistics
+        return StepStatistics(*(getattr(stats, f)[start:] for f in StepStatistics.__dataclass_fields__))
+
+    def step(self):
+        """Advance one time step; returns the solver's SolveReport."""
+        n = self.n_bodies
+        begin = self._state.copy()
+        tic = time.perf_counter()
+        contacts = self.detector.detect(self.positions, self.angles, self._alert())
+        toc = time.perf_counter()
+        materials0 = self._side_materials[contacts.bodies[:, 0]]
+        materials1 = self.scene.body_materials[contacts.bodies[:, 1]]
+        friction = np.ascontiguousarray(self.scene.friction[materials0, materials1])
+        restitution = np.ascontiguousarray(self.scene.restitution[materials0, materials1])
+        self._state += self._gravity_step
+        report = self.solver.solve(contacts, friction, restitution, begin, self._state,
+                                   self._inverse_mass, self.dt, self.theta)
+        self.timings["detection"] += toc - tic
+        self.timings["solver"] += time.perf_counter() - toc
+        mean = (1.0 - self.theta) * begin[:n] + self.theta * self._state[:n]
+        self.positions += self.dt * mean[:, :2]
+        self.angles += self.dt * mean[:, 2]
+        if self.scene.periodic_length is not None:
+            self.positions[:, 0] %= self.scene.periodic_length
+        self.step_count += 1
+        self.time = self.step_count * self.dt
+        self._contacts = contacts
+        self._stats.append((report.iterations, report.norms[0], report.norms[1], report.converged,
+                            contacts.n_contacts))
+        self._check_state(mean)
+        return report
+
+    def _alert(self):
+        v = self._state[: self.n_bodies]
+        speed = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2) + np.abs(v[:, 2]) * self.detector.radii
+        return max(self.alert_distance, 4.0 * self.dt * float(np.max(speed)))
+
+    def _check_state(self, mean):
+        step_length = self.dt * np.sqrt(mean[:, 0] ** 2 + mean[:, 1] ** 2)
+        limit = self.max_displacement * float(np.min(self.scene.diameters))
+        bad = ~np.isfinite(step_length) | ~np.isfinite(mean[:, 2]) | (step_length > limit)
+        if np.any(bad):
+            ids = np.flatnonzero(bad)
+            kind = "non-finite state" if not np.all(np.isfinite(mean[ids])) else "runaway velocity"
+            shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
+            raise SimulationError(
+                f"{kind} at step {self.step_count} (t = {self.time:.6g} s) for bodies {shown}: "
+                f"moved more than {self.max_displacement} d_min in one step or became NaN")
+
+    # ------------------------------------------------------------ exchange
+    def frame(self):
+        """The current state as a :class:`~granular_slip.frame.Frame` (copies).
+
+        Contacts and impulses are those of the step that ended at ``time``.
+        """
+        s = self.scene
+        c = self._contacts
+        empty = np.zeros((0, 2))
+        return Frame(
+            time=self.time, dt=self.dt,
+            positions=self.positions.copy(), angles=self.angles.copy(),
+            velocities=self.velocities.copy(), omegas=self.omegas.copy(),
+            masses=s.masses, inertias=s.inertias, diameters=s.diameters,
+            vertex_offsets=s.vertex_offsets, local_vertices=s.local_vertices,
+            wall_points=s.wall_points, wall_normals=s.wall_normals,
+            periodic_length=s.periodic_length,
+            contact_bodies=c.bodies.copy() if c else np.zeros((0, 2), dtype=np.int64),
+            contact_points=c.points.copy() if c else empty,
+            contact_normals=c.normals.copy() if c else empty,
+            contact_impulses=self.impulses.copy() if c else empty,
+            contact_arms=c.arms.copy() if c else np.zeros((0, 2, 2)),
+        )
+
+    def checkpoint(self):
+        """Everything needed to resume bit for bit, as a dict of arrays and scalars."""
+        return {
+            "positions": self.positions.copy(),
+            "angles": self.angles.copy(),
+            "state": self._state.copy(),
+            "step_count": self.step_count,
+            "warm_keys": self.solver.keys.copy(),
+            "warm_impulses": self.solver.impulses.copy(),
+            "statistics": np.array(self._stats, dtype=np.float64).reshape(-1, 5),
+            "timings": np.array([self.timings["detection"], self.timings["solver"]]),
+        }
+
+    def restore(self, checkpoint):
+        """Resume from :meth:`checkpoint` output (same scene and settings)."""
+        self.positions = np.ascontiguousarray(checkpoint["positions"], dtype=np.float64).copy()
+        self.angles = np.ascontiguousarray(checkpoint["angles"], dtype=np.float64).copy()
+        self._state = np.ascontiguousarray(checkpoint["state"], dtype=np.float64).copy()
+        self.step_count = int(checkpoint["step_count"])
+        self.time = self.step_count * self.dt
+        self.solver.restore(checkpoint["warm_keys"], checkpoint["warm_impulses"])
+        self._stats = [tuple(row) for row in np.asarray(checkpoint["statistics"])]
+        self.timings = dict(zip(("detection", "solver"), map(float, checkpoint["timings"])))
+
+
+def scaled_time_step(dt, gravity, diameter):
+    """dt sqrt(g / d): the dimensionless time step."""
+    return dt * math.sqrt(np.linalg.norm(gravity) / diameter)

@@ -1,0 +1,281 @@
+# Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
+# velocity form: body velocities always include every current impulse.
+from libc.math cimport fabs, sqrt
+from granular_slip._typedefs cimport float64_t, int64_t
+
+# columns of one packed contact row (one cache line pair per contact)
+cdef enum:
+    NX = 0
+    NY = 1
+    AI = 2      # arm_i x n
+    BI = 3      # arm_i x t
+    AJ = 4
+    BJ = 5
+    WNN = 6     # local Delassus operator
+    WNT = 7
+    WTT = 8
+    CN = 9      # offset of the normal velocity in the Signorini condition [m/s]
+    MU = 10
+    ACTIVE = 11
+    RN = 12     # impulses [N s / m]
+    RT = 13
+    N_COLUMNS = 16
+
+ROW_WIDTH = N_COLUMNS
+COLUMN_RN = RN
+COLUMN_RT = RT
+COLUMN_CN = CN
+COLUMN_ACTIVE = ACTIVE
+
+
+def prepare(
+    const int64_t[:, ::1] bodies,          # IN (n_contacts, 2), walls as -1 - w
+    const float64_t[:, ::1] normals,       # IN (n_contacts, 2)
+    const float64_t[:, :, ::1] arms,       # IN (n_contacts, 2, 2) [m]
+    const float64_t[::1] gaps,             # IN (n_contacts,) [m]
+    const float64_t[::1] friction,         # IN (n_contacts,)
+    const float64_t[::1] restitution,      # IN (n_contacts,)
+    const float64_t[:, ::1] velocities,    # IN (n_bodies + 1, 3) at the start of the step
+    const float64_t[:, ::1] inverse_mass,  # IN (n_bodies + 1, 2): 1/m, 1/I; last row static
+    float64_t dt, float64_t theta,
+    float64_t[:, ::1] rows,                # OUT (n_contacts, N_COLUMNS); RN, RT untouched
+    int64_t[:, ::1] pair,                  # OUT (n_contacts, 2) rows of velocities
+):
+    """Local frames, Delassus blocks and Signorini offsets of every contact.
+
+    With ``g_pred = gap + (1 - theta) dt u_n^-`` the predicted gap:
+    e = 0: ``u_n^+ + max(g_pred, 0) / (theta dt) >= 0`` (a closing contact stops
+    exactly at the surface); e > 0: a contact with g_pred > 0 is inactive and an
+    active one obeys Newton's law ``u_n^+ + e u_n^- >= 0``.
+    """
+    cdef Py_ssize_t k, i, j, static = velocities.shape[0] - 1
+    cdef float64_t nx, ny, ai, bi, aj, bj, mi, ii, mj, ij, un, gp
+    with nogil:
+        for k in range(bodies.shape[0]):
+            i = bodies[k, 0]
+            if i < 0:
+                i = static
+            j = bodies[k, 1]
+            pair[k, 0] = i
+            pair[k, 1] = j
+            nx = normals[k, 0]
+            ny = normals[k, 1]
+            ai = arms[k, 0, 0] * ny - arms[k, 0, 1] * nx
+            bi = arms[k, 0, 0] * nx + arms[k, 0, 1] * ny
+            aj = arms[k, 1, 0] * ny - arms[k, 1, 1] * nx
+            bj = arms[k, 1, 0] * nx + arms[k, 1, 1] * ny
+            mi = inverse_mass[i, 0]
+            ii = inverse_mass[i, 1]
+            mj = inverse_mass[j, 0]
+            ij = inverse_mass[j, 1]
+            rows[k, NX] = nx
+            rows[k, NY] = ny
+            rows[k, AI] = ai
+            rows[k, BI] = bi
+            rows[k, AJ] = aj
+            rows[k, BJ] = bj
+            rows[k, WNN] = mi + mj + ai * ai * ii + aj * aj * ij
+            rows[k, WNT] = ai * bi * ii + aj * bj * ij
+            rows[k, WTT] = mi + mj + bi * bi * ii + bj * bj * ij
+            rows[k, MU] = friction[k]
+            un = (nx * (velocities[j, 0] - velocities[i, 0]) + ny * (velocities[j, 1] - velocities[i, 1])
+                  + aj * velocities[j, 2] - ai * velocities[i, 2])
+            gp = gaps[k] + (1.0 - theta) * dt * un
+            rows[k, ACTIVE] = 1.0
+            if restitution[k] == 0.0:
+                rows[k, CN] = gp / (theta * dt) if gp > 0.0 else 0.0
+            elif gp > 0.0:
+                rows[k, CN] = 0.0
+                rows[k, ACTIVE] = 0.0
+            else:
+                rows[k, CN] = restitution[k] * un
+
+
+cdef inline void _coulomb(
+    float64_t wnn, float64_t wnt, float64_t wtt, float64_t fn, float64_t ft, float64_t mu,
+    float64_t* rn, float64_t* rt,
+) noexcept nogil:
+    """Exact solution of u = W r + f, 0 <= r_n _|_ u_n >= 0, Coulomb in (r_t, u_t)."""
+    cdef float64_t det, sn, st, s, ut, den
+    cdef int attempt
+    if fn >= 0.0:
+        rn[0] = 0.0
+        rt[0] = 0.0
+        return
+    det = wnn * wtt - wnt * wnt
+    sn = (-wtt * fn + wnt * ft) / det
+    st = (wnt * fn - wnn * ft) / det
+    if sn > 0.0 and fabs(st) <= mu * sn:
+        rn[0] = sn
+        rt[0] = st
+        return
+    # sliding: r_t = s mu r_n with s = -sign(u_t), first the sign the stick trial points to
+    s = 1.0 if st >= 0.0 else -1.0
+    for attempt in range(2):
+        den = wnn + s * mu * wnt
+        if den > 0.0:
+            sn = -fn / den
+            ut = ft + wnt * sn + wtt * s * mu * sn
+            if s * ut <= 0.0:
+                rn[0] = sn
+                rt[0] = s * mu * sn
+                return
+        s = -s
+    # no consistent sliding branch (possible only when mu |W_nt| is large):
+    # keep the normal-only solution, frictionless
+    rn[0] = -fn / wnn
+    rt[0] = 0.0
+
+
+def local_solve(float64_t wnn, float64_t wnt, float64_t wtt, float64_t fn, float64_t ft, float64_t mu):
+    """Python entry to the local Signorini-Coulomb solver: returns (r_n, r_t)."""
+    cdef float64_t rn, rt
+    _coulomb(wnn, wnt, wtt, fn, ft, mu, &rn, &rt)
+    return rn, rt
+
+
+cdef inline void _apply(
+    float64_t[:, ::1] rows, Py_ssize_t k, Py_ssize_t i, Py_ssize_t j,
+    float64_t[:, ::1] v, const float64_t[:, ::1] inverse_mass, float64_t dn, float64_t dt,
+) noexcept nogil:
+    cdef float64_t nx = rows[k, NX], ny = rows[k, NY]
+    cdef float64_t px = dn * nx - dt * ny, py = dn * ny + dt * nx
+    cdef float64_t mi = inverse_mass[i, 0], mj = inverse_mass[j, 0]
+    v[j, 0] += px * mj
+    v[j, 1] += py * mj
+    v[j, 2] += (rows[k, AJ] * dn + rows[k, BJ] * dt) * inverse_mass[j, 1]
+    v[i, 0] -= px * mi
+    v[i, 1] -= py * mi
+    v[i, 2] -= (rows[k, AI] * dn + rows[k, BI] * dt) * inverse_mass[i, 1]
+
+
+def apply_impulses(
+    float64_t[:, ::1] rows,                # IN (n_contacts, N_COLUMNS)
+    const int64_t[:, ::1] pair,            # IN (n_contacts, 2)
+    float64_t[:, ::1] velocities,          # INOUT (n_bodies + 1, 3)
+    const float64_t[:, ::1] inverse_mass,  # IN (n_bodies + 1, 2)
+):
+    """Add M^-1 H r of the impulses stored in ``rows`` to ``velocities``."""
+    cdef Py_ssize_t k
+    with nogil:
+        for k in range(rows.shape[0]):
+            if rows[k, RN] != 0.0 or rows[k, RT] != 0.0:
+                _apply(rows, k, pair[k, 0], pair[k, 1], velocities, inverse_mass, rows[k, RN], rows[k, RT])
+
+
+CRITERION_QUAD = 0
+CRITERION_MAXM = 1
+
+
+def solve(
+    float64_t[:, ::1] rows,                # INOUT (n_contacts, N_COLUMNS): impulses
+    const int64_t[:, ::1] pair,            # IN (n_contacts, 2)
+    float64_t[:, ::1] velocities,          # INOUT (n_bodies + 1, 3), including the impulses
+    const float64_t[:, ::1] inverse_mass,  # IN (n_bodies + 1, 2)
+    const int64_t[::1] order,              # IN (n_contacts,) sweep order
+    bint symmetric,                        # IN reverse the order every other sweep
+    float64_t tolerance, Py_ssize_t max_iterations, int criterion,
+    float64_t relaxation,                  # IN r <- w r_local + (1 - w) r_old, w in (0, 1]
+    float64_t[::1] norms,                  # OUT (2,) the two norms of the last sweep
+):
+    """Gauss-Seidel sweeps until converged or ``max_iterations``; returns the sweeps done.
+
+    Convergence (LMGC90's norms, evaluated on each sweep's own updates):
+    with DV = W dr the velocity change of a contact's update, r the mean of its
+    impulses before and after, WR = W r, over the N contacts with r != 0,
+    'quad': sqrt(sum |DV|^2 / sum |WR|^2) < tol and
+            sqrt(N sum |DV|^2 |r|^2) / sum r.WR < tol;
+    'maxm': sqrt(max |DV|^2) / sqrt(mean |WR|^2) < tol and
+            sqrt(max |DV|^2 |r|^2) / mean r.WR < tol.
+    A sweep in which no contact carries an impulse is converged.
+    """
+    cdef Py_ssize_t m = rows.shape[0], sweep = 0, s, k, i, j
+    cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
+    cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
+    cdef float64_t sum_dvdv, sum_dvdvrr, max_dvdv, max_dvdvrr, sum_wrwr, sum_wrr, n_active
+    cdef float64_t first = 0.0, second = 0.0
+    cdef bint converged = False
+    with nogil:
+        for sweep in range(max_iterations):
+            sum_dvdv = 0.0
+            sum_dvdvrr = 0.0
+            max_dvdv = 0.0
+            max_dvdvrr = 0.0
+            sum_wrwr = 0.0
+            sum_wrr = 0.0
+            n_active = 0.0
+            for s in range(m):
+                if symmetric and sweep % 2 == 1:
+                    k = order[m - 1 - s]
+                else:
+                    k = order[s]
+                if rows[k, ACTIVE] == 0.0:
+                    continue
+                i = pair[k, 0]
+                j = pair[k, 1]
+                nx = rows[k, NX]
+                ny = rows[k, NY]
+                dvx = velocities[j, 0] - velocities[i, 0]
+                dvy = velocities[j, 1] - velocities[i, 1]
+                un = (nx * dvx + ny * dvy + rows[k, AJ] * velocities[j, 2]
+                      - rows[k, AI] * velocities[i, 2] + rows[k, CN])
+                ut = (-ny * dvx + nx * dvy + rows[k, BJ] * velocities[j, 2]
+                      - rows[k, BI] * velocities[i, 2])
+                wnn = rows[k, WNN]
+                wnt = rows[k, WNT]
+                wtt = rows[k, WTT]
+                rn0 = rows[k, RN]
+                rt0 = rows[k, RT]
+                fn = un - wnn * rn0 - wnt * rt0
+                ft = ut - wnt * rn0 - wtt * rt0
+                mu = rows[k, MU]
+                _coulomb(wnn, wnt, wtt, fn, ft, mu, &rn, &rt)
+                if relaxation != 1.0:
+                    rn = relaxation * rn + (1.0 - relaxation) * rn0
+                    rt = relaxation * rt + (1.0 - relaxation) * rt0
+                dn = rn - rn0
+                dt = rt - rt0
+                if dn != 0.0 or dt != 0.0:
+                    rows[k, RN] = rn
+                    rows[k, RT] = rt
+                    _apply(rows, k, i, j, velocities, inverse_mass, dn, dt)
+                # convergence sums
+                ren = 0.5 * (rn + rn0)
+                ret = 0.5 * (rt + rt0)
+                if ren == 0.0 and ret == 0.0:
+                    continue
+                n_active += 1.0
+                dvn = wnn * dn + wnt * dt
+                dvt = wnt * dn + wtt * dt
+                dvdv = dvn * dvn + dvt * dvt
+                rr = ren * ren + ret * ret
+                sum_dvdv += dvdv
+                sum_dvdvrr += dvdv * rr
+                if dvdv > max_dvdv:
+                    max_dvdv = dvdv
+                if dvdv * rr > max_dvdvrr:
+                    max_dvdvrr = dvdv * rr
+                # |W r|^2 and r.W r averaged over the impulses before and after
+                wrn = wnn * rn0 + wnt * rt0
+                wrt = wnt * rn0 + wtt * rt0
+                sum_wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+                sum_wrr += 0.5 * (wrn * rn0 + wrt * rt0)
+                wrn = wnn * rn + wnt * rt
+                wrt = wnt * rn + wtt * rt
+                sum_wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+                sum_wrr += 0.5 * (wrn * rn + wrt * rt)
+            if n_active == 0.0:
+                first = 0.0
+                second = 0.0
+            elif criterion == 0:
+                first = sqrt(sum_dvdv / sum_wrwr)
+                second = sqrt(n_active * sum_dvdvrr) / sum_wrr
+            else:
+                first = sqrt(max_dvdv) / sqrt(sum_wrwr / n_active)
+                second = sqrt(max_dvdvrr) / (sum_wrr / n_active)
+            if first < tolerance and second < tolerance:
+                converged = True
+                break
+    norms[0] = first
+    norms[1] = second
+    return sweep + 1, converged

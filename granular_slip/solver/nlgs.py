@@ -1,0 +1,165 @@
+"""Nonlinear Gauss-Seidel contact solver: Python side of ``_nlgs``.
+
+Holds the packed contact rows, warm-starts impulses from the previous step by
+contact identity, orders the sweep and calls the compiled sweeps.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from granular_slip.solver import _nlgs
+from granular_slip.validation import check_choice, check_integer, check_range
+
+CRITERIA = {"quad": _nlgs.CRITERION_QUAD, "maxm": _nlgs.CRITERION_MAXM}
+SWEEP_ORDERS = ("detection", "gravity")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverSettings:
+    """How the Gauss-Seidel loop runs and when it stops.
+
+    Parameters
+    ----------
+    tolerance : float
+        Convergence threshold of the dimensionless norms, in (0, 1).
+    max_iterations : int
+        Sweep cap per step, >= 1. A step that reaches it is counted as not converged.
+    criterion : {'quad', 'maxm'}
+        LMGC90's quadratic-mean or maximum norms (see ``_nlgs.solve``).
+    sweep_order : {'detection', 'gravity'}
+        Contacts in detection order, or sorted from top to bottom along gravity
+        (weights travel down a pile within one sweep).
+    symmetric : bool
+        Reverse the order every other sweep.
+    relaxation : float
+        Under-relaxation weight in (0, 1]; 1 is plain Gauss-Seidel.
+    warm_start : bool
+        Start each step from the previous step's impulses of the same contacts.
+    """
+
+    tolerance: float = 1e-4
+    max_iterations: int = 2000
+    criterion: str = "quad"
+    sweep_order: str = "gravity"
+    symmetric: bool = True
+    relaxation: float = 1.0
+    warm_start: bool = True
+
+    def __post_init__(self):
+        check_range("tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True)
+        check_integer("max_iterations", self.max_iterations, low=1)
+        check_choice("criterion", self.criterion, tuple(CRITERIA))
+        check_choice("sweep_order", self.sweep_order, SWEEP_ORDERS)
+        check_range("relaxation", self.relaxation, low=0.0, high=1.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """Outcome of one contact solve: sweeps done, final norms, converged flag."""
+
+    iterations: int
+    norms: tuple
+    converged: bool
+
+
+class GaussSeidel:
+    """The contact solver of a simulation.
+
+    Parameters
+    ----------
+    settings : SolverSettings
+    gravity : ndarray of shape (2,)
+        Used by the 'gravity' sweep order.
+    """
+
+    row_width = _nlgs.ROW_WIDTH
+
+    def __init__(self, settings, gravity):
+        self.settings = settings
+        g = np.asarray(gravity, dtype=np.float64)
+        self._up = -g / np.linalg.norm(g) if np.any(g) else np.array([0.0, 1.0])
+        self._criterion = CRITERIA[settings.criterion]
+        self._norms = np.zeros(2)
+        self.rows = np.zeros((0, self.row_width))
+        self.pair = np.zeros((0, 2), dtype=np.int64)
+        self.keys = np.zeros(0, dtype=np.int64)
+
+    @property
+    def impulses(self):
+        """(normal, tangential) impulses of the current contacts, shape (n_contacts, 2) [N s/m]."""
+        return self.rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1]
+
+    def solve(self, contacts, friction, restitution, velocities_begin, velocities, inverse_mass, dt, theta):
+        """Impulses of the step; ``velocities`` (free velocities on entry) ends as v^{i+1}.
+
+        Parameters
+        ----------
+        contacts : Contacts
+        friction, restitution : ndarray of shape (n_contacts,)
+        velocities_begin : ndarray of shape (n_bodies + 1, 3)
+            (v_x, v_y, omega) at the start of the step, last row the static wall body.
+        velocities : ndarray of shape (n_bodies + 1, 3)
+            Free velocities v^i + dt M^-1 F on entry; end-of-step velocities on exit.
+        inverse_mass : ndarray of shape (n_bodies + 1, 2)
+        dt, theta : float
+
+        Returns
+        -------
+        SolveReport
+        """
+        m = contacts.n_contacts
+        rows = np.empty((m, self.row_width))
+        pair = np.empty((m, 2), dtype=np.int64)
+        _nlgs.prepare(contacts.bodies, contacts.normals, contacts.arms, contacts.gaps, friction,
+                      restitution, velocities_begin, inverse_mass, dt, theta, rows, pair)
+        rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = self._warm_start(contacts.keys)
+        self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
+        _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
+        iterations, converged = _nlgs.solve(
+            rows, pair, velocities, inverse_mass, self._order(contacts),
+            self.settings.symmetric, self.settings.tolerance, self.settings.max_iterations,
+            self._criterion, self.settings.relaxation, self._norms)
+        return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged))
+
+    def _warm_start(self, keys):
+        impulses = np.zeros((keys.shape[0], 2))
+        if not self.settings.warm_start or self.keys.shape[0] == 0 or keys.shape[0] == 0:
+            return impulses
+        order = np.argsort(self.keys, kind="stable")
+        sorted_keys = self.keys[order]
+        where = np.minimum(np.searchsorted(sorted_keys, keys), sorted_keys.shape[0] - 1)
+        found = sorted_keys[where] == keys
+        impulses[found] = self.impulses[order[where[found]]]
+        return impulses
+
+    def _order(self, contacts):
+        if self.settings.sweep_order == "detection":
+            return np.arange(contacts.n_contacts, dtype=np.int64)
+        height = contacts.points @ self._up
+        return np.argsort(-height, kind="stable").astype(np.int64)
+
+    def restore(self, keys, impulses):
+        """Set the warm-start memory (from a checkpoint)."""
+        self.keys = np.asarray(keys, dtype=np.int64).copy()
+        self.rows = np.zeros((self.keys.shape[0], self.row_width))
+        self.rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = impulses
+        self.pair = np.zeros((self.keys.shape[0], 2), dtype=np.int64)
+
+
+def local_solve(W, free_velocity, friction):
+    """Exact local Signorini-Coulomb solution (compiled), for tests and analysis.
+
+    Parameters
+    ----------
+    W : ndarray of shape (2, 2)
+        Symmetric positive definite local Delassus block [1/kg].
+    free_velocity : ndarray of shape (2,)
+        (u_n, u_t) without this contact's impulse [m/s].
+    friction : float
+
+    Returns
+    -------
+    ndarray of shape (2,)
+        (r_n, r_t) [N s/m].
+    """
+    return np.array(_nlgs.local_solve(W[0, 0], W[0, 1], W[1, 1], free_velocity[0], free_velocity[1], friction))
