@@ -180,6 +180,7 @@ class Simulation:
         """Advance one time step; returns the solver's SolveReport."""
         n = self.n_bodies
         begin = self._state.copy()
+        self._check_state(begin[:n], self.step_count + 1)
         tic = time.perf_counter()
         contacts = self.detector.detect(self.positions, self.angles, self._alert())
         toc = time.perf_counter()
@@ -202,7 +203,7 @@ class Simulation:
         self._contacts = contacts
         self._stats.append((report.iterations, report.norms[0], report.norms[1], report.converged,
                             contacts.n_contacts))
-        self._check_state(mean)
+        self._check_state(mean, self.step_count)
         return report
 
     def _alert(self):
@@ -210,16 +211,17 @@ class Simulation:
         speed = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2) + np.abs(v[:, 2]) * self.detector.radii
         return max(self.alert_distance, 4.0 * self.dt * float(np.max(speed)))
 
-    def _check_state(self, mean):
-        step_length = self.dt * np.sqrt(mean[:, 0] ** 2 + mean[:, 1] ** 2)
+    def _check_state(self, velocities, step):
+        """Stop on NaN or on a body that would move more than max_displacement d_min in a step."""
+        step_length = self.dt * np.sqrt(velocities[:, 0] ** 2 + velocities[:, 1] ** 2)
         limit = self.max_displacement * float(np.min(self.scene.diameters))
-        bad = ~np.isfinite(step_length) | ~np.isfinite(mean[:, 2]) | (step_length > limit)
+        bad = ~np.isfinite(step_length) | ~np.isfinite(velocities[:, 2]) | (step_length > limit)
         if np.any(bad):
             ids = np.flatnonzero(bad)
-            kind = "non-finite state" if not np.all(np.isfinite(mean[ids])) else "runaway velocity"
+            kind = "non-finite state" if not np.all(np.isfinite(velocities[ids])) else "runaway velocity"
             shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
             raise SimulationError(
-                f"{kind} at step {self.step_count} (t = {self.time:.6g} s) for bodies {shown}: "
+                f"{kind} at step {step} (t = {step * self.dt:.6g} s) for bodies {shown}: "
                 f"moved more than {self.max_displacement} d_min in one step or became NaN")
 
     # ------------------------------------------------------------ exchange

@@ -32,7 +32,11 @@ def check_range(name, value, *, low=None, high=None, low_open=False, high_open=F
 
 def check_integer(name, value, *, low=None, high=None):
     """Return ``value`` as an int inside [low, high], else raise ValueError."""
-    if isinstance(value, bool) or int(value) != value:
+    try:
+        whole = not isinstance(value, bool) and int(value) == value
+    except (TypeError, ValueError, OverflowError):  # None, 'abc', nan, inf
+        whole = False
+    if not whole:
         raise ValueError(f"{name} = {value!r} must be an integer")
     check_range(name, value, low=low, high=high)
     return int(value)

@@ -83,13 +83,16 @@ def mass_properties(vertices, offsets):
 def mass_properties_reference(vertices):
     """NumPy oracle of :func:`mass_properties` for one polygon (shoelace formulas)."""
     v = np.asarray(vertices, dtype=np.float64)
-    x0, y0 = v[:, 0], v[:, 1]
+    # relative to the first vertex, as the kernel, so a polygon far from the origin
+    # keeps its precision
+    origin = v[0]
+    x0, y0 = v[:, 0] - origin[0], v[:, 1] - origin[1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
     cross = x0 * y1 - x1 * y0
     area = 0.5 * cross.sum()
     centroid = np.array([((x0 + x1) * cross).sum(), ((y0 + y1) * cross).sum()]) / (6 * area)
-    about_origin = ((x0**2 + x0 * x1 + x1**2 + y0**2 + y0 * y1 + y1**2) * cross).sum() / 12
-    return area, centroid, about_origin - area * centroid @ centroid
+    about_first = ((x0**2 + x0 * x1 + x1**2 + y0**2 + y0 * y1 + y1**2) * cross).sum() / 12
+    return area, centroid + origin, about_first - area * centroid @ centroid
 
 
 def equivalent_diameter(area):

@@ -90,12 +90,18 @@ class Scene:
         """
         shape = validate_convex(vertices)
         _, centroid, _ = mass_properties_reference(shape)
+        # check every argument before appending any, so a rejected body leaves no trace
+        position = check_vector("position", position)
+        angle = check_range("angle", angle)
+        velocity = check_vector("velocity", velocity)
+        omega = check_range("omega", omega)
+        density = check_range("density", density, low=0.0, low_open=True)
         self._shapes.append(shape - centroid)
-        self._positions.append(check_vector("position", position))
-        self._angles.append(check_range("angle", angle))
-        self._velocities.append(check_vector("velocity", velocity))
-        self._omegas.append(check_range("omega", omega))
-        self._densities.append(check_range("density", density, low=0.0, low_open=True))
+        self._positions.append(position)
+        self._angles.append(angle)
+        self._velocities.append(velocity)
+        self._omegas.append(omega)
+        self._densities.append(density)
         self._body_materials.append(str(material))
         return self.n_bodies - 1
 
@@ -197,7 +203,7 @@ class CompiledScene:
                     restitution[index[x], index[y]] = law.restitution
         body_materials = np.array([index[m] for m in scene._body_materials], dtype=np.int64)
         wall_materials = np.array([index[m] for m in scene._wall_materials], dtype=np.int64)
-        _check_laws(names, friction, set(body_materials), set(wall_materials))
+        _check_laws(names, friction, body_materials, wall_materials)
         offsets = np.concatenate(([0], np.cumsum([len(s) for s in scene._shapes]))).astype(np.int64)
         local_vertices = np.ascontiguousarray(np.concatenate(scene._shapes))
         areas, moments = np.empty(scene.n_bodies), np.empty(scene.n_bodies)
@@ -230,8 +236,11 @@ class CompiledScene:
 
 
 def _check_laws(names, friction, body_materials, wall_materials):
-    """Every pair of materials that can touch needs a law."""
-    for a in body_materials:
-        for b in body_materials | wall_materials:
+    """Every pair of materials that can touch needs a law (a material meets itself
+    only if two bodies have it)."""
+    kinds, counts = np.unique(body_materials, return_counts=True)
+    for a, count in zip(kinds, counts):
+        partners = set(kinds[kinds != a]) | set(wall_materials) | ({a} if count > 1 else set())
+        for b in partners:
             if np.isnan(friction[a, b]):
                 raise ValueError(f"no contact_law for materials {names[a]!r} and {names[b]!r}")

@@ -44,9 +44,15 @@ def prepare(
     """Local frames, Delassus blocks and Signorini offsets of every contact.
 
     With ``g_pred = gap + (1 - theta) dt u_n^-`` the predicted gap:
-    e = 0: ``u_n^+ + max(g_pred, 0) / (theta dt) >= 0`` (a closing contact stops
-    exactly at the surface); e > 0: a contact with g_pred > 0 is inactive and an
-    active one obeys Newton's law ``u_n^+ + e u_n^- >= 0``.
+
+    * e = 0: ``u_n^+ + max(g_pred, 0) / dt >= 0``. A closing contact reaches
+      the surface in two steps without interpenetration for any theta: the
+      first leaves the gap (1 - theta) g_pred, which makes the next g_pred
+      exactly zero, so that step ends at rest on the surface. (Dividing by
+      theta dt instead would reach the surface in one step but still moving,
+      and the next step would sink by (1 - theta) dt |u_n|.)
+    * e > 0: a contact with g_pred > 0 is inactive; an active one obeys
+      Newton's law ``u_n^+ + e u_n^- >= 0``.
     """
     cdef Py_ssize_t k, i, j, static = velocities.shape[0] - 1
     cdef float64_t nx, ny, ai, bi, aj, bj, mi, ii, mj, ij, un, gp
@@ -83,7 +89,7 @@ def prepare(
             gp = gaps[k] + (1.0 - theta) * dt * un
             rows[k, ACTIVE] = 1.0
             if restitution[k] == 0.0:
-                rows[k, CN] = gp / (theta * dt) if gp > 0.0 else 0.0
+                rows[k, CN] = gp / dt if gp > 0.0 else 0.0
             elif gp > 0.0:
                 rows[k, CN] = 0.0
                 rows[k, ACTIVE] = 0.0
@@ -155,11 +161,15 @@ def apply_impulses(
     float64_t[:, ::1] velocities,          # INOUT (n_bodies + 1, 3)
     const float64_t[:, ::1] inverse_mass,  # IN (n_bodies + 1, 2)
 ):
-    """Add M^-1 H r of the impulses stored in ``rows`` to ``velocities``."""
+    """Add M^-1 H r of the impulses stored in ``rows`` to ``velocities``; inactive
+    contacts (skipped by the sweeps) have their impulses reset to zero first."""
     cdef Py_ssize_t k
     with nogil:
         for k in range(rows.shape[0]):
-            if rows[k, RN] != 0.0 or rows[k, RT] != 0.0:
+            if rows[k, ACTIVE] == 0.0:
+                rows[k, RN] = 0.0
+                rows[k, RT] = 0.0
+            elif rows[k, RN] != 0.0 or rows[k, RT] != 0.0:
                 _apply(rows, k, pair[k, 0], pair[k, 1], velocities, inverse_mass, rows[k, RN], rows[k, RT])
 
 

@@ -1,0 +1,414 @@
+"""The run configuration of a chute, and its TOML form.
+
+A configuration has five sections, one frozen dataclass each, held by
+`RunConfig`::
+
+    [particles]  Particles       grain shape, size distribution, grain-grain contact law
+    [base]       Base            grain-base contact law
+    [chute]      Chute           inclination, bed height, periodic length, gravity
+    [solver]     SolverSection  time step and Gauss-Seidel settings
+    [run]        RunSettings     durations and output cadence
+
+Values are SI (m, kg/m^3, s, m/s^2); lengths of the chute are in units of the
+mean diameter ``particles.diameter``; angles are in degrees only in keys ending
+in ``_deg``. Every section is validated on construction, and every error is a
+`ConfigError` whose one-line message names the full key and its allowed range.
+Only ``[run]`` is required in TOML: its keys ``duration``, ``averaging_window``,
+``sampling_interval`` and ``snapshot_interval`` have no default.
+"""
+import hashlib
+import math
+import numbers
+import os
+import tomllib
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from pathlib import Path
+from typing import ClassVar
+
+import tomli_w
+
+#: Default scaled time step dt sqrt(g / d_p), used when neither solver.dt nor solver.dt_scaled is given.
+DEFAULT_DT_SCALED = 0.01
+
+
+class ConfigError(ValueError):
+    """An invalid configuration; the message names the key and its allowed range."""
+
+
+@dataclass(frozen=True)
+class _Rule:
+    """What values one key accepts."""
+
+    kind: str  # "number", "integer" or "choice"
+    ge: float | None = None
+    gt: float | None = None
+    le: float | None = None
+    lt: float | None = None
+    choices: tuple[str, ...] = ()
+    optional: bool = False
+
+    def allowed(self):
+        """The allowed values, as read after "must be"."""
+        if self.kind == "choice":
+            return "one of " + ", ".join(repr(choice) for choice in self.choices)
+        bounds = ((">=", self.ge), (">", self.gt), ("<=", self.le), ("<", self.lt))
+        return " and ".join(f"{op} {bound:g}" for op, bound in bounds if bound is not None)
+
+    def check(self, key, value):
+        """Return ``value`` normalised (numbers to float, integers to int), or raise."""
+        if value is None and self.optional:
+            return None
+        if self.kind == "choice":
+            if value not in self.choices:
+                raise ConfigError(f"{key} = {value!r} is not allowed: must be {self.allowed()}")
+            return value
+        integer = self.kind == "integer"
+        expected = numbers.Integral if integer else numbers.Real
+        if isinstance(value, bool) or not isinstance(value, expected):
+            noun = "an integer" if integer else "a number"
+            raise ConfigError(f"{key} = {value!r} is not {noun}: must be {noun} {self.allowed()}")
+        number = int(value) if integer else float(value)
+        in_range = (
+            math.isfinite(number)
+            and (self.ge is None or number >= self.ge)
+            and (self.gt is None or number > self.gt)
+            and (self.le is None or number <= self.le)
+            and (self.lt is None or number < self.lt)
+        )
+        if not in_range:
+            raise ConfigError(f"{key} = {value!r} is out of range: must be {self.allowed()}")
+        return number
+
+
+def _number(default=MISSING, **bounds):
+    return field(default=default, metadata={"rule": _Rule("number", **bounds)})
+
+
+def _integer(default=MISSING, **bounds):
+    return field(default=default, metadata={"rule": _Rule("integer", **bounds)})
+
+
+def _choice(default, *choices):
+    return field(default=default, metadata={"rule": _Rule("choice", choices=choices)})
+
+
+class _Section:
+    """Validates every field of a section dataclass against its rule."""
+
+    section: ClassVar[str]
+
+    def __post_init__(self):
+        for item in fields(self):
+            key = f"{self.section}.{item.name}"
+            value = item.metadata["rule"].check(key, getattr(self, item.name))
+            object.__setattr__(self, item.name, value)
+
+    def _fail(self, name, allowed):
+        value = getattr(self, name)
+        raise ConfigError(f"{self.section}.{name} = {value!r} is out of range: must be {allowed}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Particles(_Section):
+    """The grains: shape, size distribution, density and grain-grain contact law.
+
+    Attributes
+    ----------
+    shape : {"regular", "elongated"}
+        Regular polygons, or regular polygons whose vertices lie on an ellipse.
+    elliptic_factor : float
+        Ratio ra/rb of the semi-axes of that ellipse [1]: 1 for "regular", > 1 for
+        "elongated".
+    n_vertices : int
+        Vertices per polygon, >= 3.
+    diameter : float
+        Mean area-equivalent diameter d_p = sqrt(4 A / pi) [m], > 0.
+    polydispersity : float
+        p in [0, 0.5): diameters are uniform in d_p (1 - p) .. d_p (1 + p) [1].
+    density : float
+        Grain density rho_p [kg/m^3], > 0.
+    friction : float
+        Grain-grain Coulomb coefficient mu_p [1], >= 0.
+    restitution : float
+        Grain-grain normal restitution e_p [1], in [0, 1].
+    """
+
+    section: ClassVar[str] = "particles"
+    shape: str = _choice("regular", "regular", "elongated")
+    elliptic_factor: float = _number(1.0, ge=1)
+    n_vertices: int = _integer(5, ge=3)
+    diameter: float = _number(1e-3, gt=0)
+    polydispersity: float = _number(0.1, ge=0, lt=0.5)
+    density: float = _number(1000.0, gt=0)
+    friction: float = _number(0.3, ge=0)
+    restitution: float = _number(0.0, ge=0, le=1)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.shape == "regular" and self.elliptic_factor != 1:
+            self._fail("elliptic_factor", "1 for shape 'regular'")
+        if self.shape == "elongated" and self.elliptic_factor == 1:
+            self._fail("elliptic_factor", "> 1 for shape 'elongated'")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Base(_Section):
+    """The grain-base contact law.
+
+    Attributes
+    ----------
+    friction : float
+        Grain-base Coulomb coefficient mu_pw [1], >= 0.
+    restitution : float
+        Grain-base normal restitution e_pw [1], in [0, 1].
+    """
+
+    section: ClassVar[str] = "base"
+    friction: float = _number(0.8, ge=0)
+    restitution: float = _number(0.0, ge=0, le=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Chute(_Section):
+    """The inclined chute: a flat base, periodic along the flow.
+
+    Attributes
+    ----------
+    angle_deg : float
+        Inclination theta [degrees], in [0, 90).
+    height : float
+        Bed height H / d_p [1], > 0.
+    length : float
+        Periodic length / d_p [1], >= 5.
+    gravity : float
+        Gravitational acceleration g [m/s^2], > 0.
+    """
+
+    section: ClassVar[str] = "chute"
+    angle_deg: float = _number(29.0, ge=0, lt=90)
+    height: float = _number(30.0, gt=0)
+    length: float = _number(40.0, ge=5)
+    gravity: float = _number(9.81, gt=0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverSection(_Section):
+    """Time step and nonlinear Gauss-Seidel settings.
+
+    At most one of ``dt`` and ``dt_scaled`` is given; when neither is,
+    ``dt_scaled`` is `DEFAULT_DT_SCALED`. `RunConfig.dt` gives the step in seconds.
+
+    Attributes
+    ----------
+    dt : float or None
+        Time step [s], > 0.
+    dt_scaled : float or None
+        Time step in units of sqrt(d_p / g) [1], > 0.
+    theta : float
+        Moreau-Jean theta-method parameter [1], in [0.5, 1].
+    tolerance : float
+        Relative convergence tolerance of Gauss-Seidel [1], in (0, 1).
+    max_iterations : int
+        Gauss-Seidel sweeps per step at most, >= 1.
+    criterion : {"quad", "maxm"}
+        Convergence measure: quadratic mean or maximum of the relative impulse change.
+    """
+
+    section: ClassVar[str] = "solver"
+    dt: float | None = _number(None, gt=0, optional=True)
+    dt_scaled: float | None = _number(None, gt=0, optional=True)
+    theta: float = _number(0.5, ge=0.5, le=1)
+    tolerance: float = _number(1e-4, gt=0, lt=1)
+    max_iterations: int = _integer(2000, ge=1)
+    criterion: str = _choice("quad", "quad", "maxm")
+
+    def __post_init__(self):
+        if self.dt is not None and self.dt_scaled is not None:
+            raise ConfigError("solver.dt and solver.dt_scaled are both given: give at most one")
+        if self.dt is None and self.dt_scaled is None:
+            object.__setattr__(self, "dt_scaled", DEFAULT_DT_SCALED)
+        super().__post_init__()
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunSettings(_Section):
+    """Durations, output cadence and seed of a run.
+
+    Attributes
+    ----------
+    duration : float
+        Flow time after tilting [s], > 0.
+    settle_duration : float
+        Deposition time before tilting [s], > 0.
+    averaging_window : float
+        Final part of the flow averaged for profiles [s], > 0 and <= duration.
+    sampling_interval : float
+        Time between samples of the series [s], > 0 and >= the time step.
+    snapshot_interval : float
+        Time between state snapshots written to the run file [s], > 0.
+    checkpoint_interval : int
+        Steps between checkpoints, >= 1.
+    seed : int
+        Seed of the random generator, >= 0.
+    slab_width : float
+        Width of the slabs of the profiles, in units of d_p [1], > 0.
+    """
+
+    section: ClassVar[str] = "run"
+    duration: float = _number(gt=0)
+    settle_duration: float = _number(0.5, gt=0)
+    averaging_window: float = _number(gt=0)
+    sampling_interval: float = _number(gt=0)
+    snapshot_interval: float = _number(gt=0)
+    checkpoint_interval: int = _integer(2000, ge=1)
+    seed: int = _integer(0, ge=0)
+    slab_width: float = _number(1.0, gt=0)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.averaging_window > self.duration:
+            self._fail("averaging_window", f"> 0 and <= run.duration = {self.duration!r}")
+
+
+_SECTIONS = {"particles": Particles, "base": Base, "chute": Chute, "solver": SolverSection, "run": RunSettings}
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunConfig:
+    """The whole configuration of one chute run.
+
+    Attributes
+    ----------
+    particles : Particles
+    base : Base
+    chute : Chute
+    solver : SolverSection
+    run : RunSettings
+    """
+
+    particles: Particles = field(default_factory=Particles)
+    base: Base = field(default_factory=Base)
+    chute: Chute = field(default_factory=Chute)
+    solver: SolverSection = field(default_factory=SolverSection)
+    run: RunSettings
+
+    def __post_init__(self):
+        if self.run.sampling_interval < self.dt():
+            raise ConfigError(
+                f"run.sampling_interval = {self.run.sampling_interval!r} is out of range: "
+                f"must be > 0 and >= the time step {self.dt()!r} s"
+            )
+
+    def dt(self):
+        """The time step [s]: ``solver.dt``, or ``solver.dt_scaled * sqrt(d_p / g)``."""
+        if self.solver.dt is not None:
+            return self.solver.dt
+        return self.solver.dt_scaled * math.sqrt(self.particles.diameter / self.chute.gravity)
+
+    def to_dict(self):
+        """The configuration as ``{section: {key: value}}``, keys that are None left out."""
+        return {
+            name: {key: value for key, value in asdict(getattr(self, name)).items() if value is not None}
+            for name in _SECTIONS
+        }
+
+    def to_toml(self):
+        """The canonical TOML text of the configuration (every key, fixed order)."""
+        return tomli_w.dumps(self.to_dict())
+
+    def run_id(self):
+        """First 12 hex digits of the SHA-256 of `to_toml` (which includes the seed)."""
+        return hashlib.sha256(self.to_toml().encode()).hexdigest()[:12]
+
+    @classmethod
+    def from_dict(cls, data):
+        """Build from ``{section: {key: value}}``, rejecting unknown sections and keys.
+
+        Parameters
+        ----------
+        data : dict of str to dict
+            As parsed from TOML; absent sections and keys take their defaults.
+
+        Returns
+        -------
+        RunConfig
+
+        Raises
+        ------
+        ConfigError
+            On an unknown section or key, a missing required key or a bad value.
+        """
+        unknown = sorted(set(data) - set(_SECTIONS))
+        if unknown:
+            raise ConfigError(f"unknown section [{unknown[0]}]: sections are {', '.join(_SECTIONS)}")
+        sections = {}
+        for name, section_cls in _SECTIONS.items():
+            values = data.get(name, {})
+            if not isinstance(values, dict):
+                raise ConfigError(f"{name} = {values!r} is not a table: must be a [{name}] section")
+            keys = [item.name for item in fields(section_cls)]
+            unknown = sorted(set(values) - set(keys))
+            if unknown:
+                raise ConfigError(f"unknown key {name}.{unknown[0]}: keys of [{name}] are {', '.join(keys)}")
+            missing = [
+                item.name
+                for item in fields(section_cls)
+                if item.default is MISSING and item.name not in values
+            ]
+            if missing:
+                raise ConfigError(f"missing key {name}.{missing[0]}: it has no default")
+            sections[name] = section_cls(**values)
+        return cls(**sections)
+
+    @classmethod
+    def from_toml(cls, source):
+        """Parse TOML text, or read a file.
+
+        Parameters
+        ----------
+        source : str or os.PathLike
+            A path (an ``os.PathLike``, or a one-line str ending in ``.toml``), or TOML text.
+
+        Returns
+        -------
+        RunConfig
+
+        Raises
+        ------
+        ConfigError
+            On unreadable files, invalid TOML or invalid values.
+        """
+        if isinstance(source, os.PathLike) or ("\n" not in source and source.endswith(".toml")):
+            return load_config(source)
+        try:
+            data = tomllib.loads(source)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"invalid TOML: {exc}") from None
+        return cls.from_dict(data)
+
+
+def load_config(path):
+    """Read a TOML configuration file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ConfigError
+        Prefixed with the path: the file is unreadable, not TOML, or invalid.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read the configuration: {exc.strerror}") from None
+    try:
+        return RunConfig.from_toml(text)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None

@@ -1,0 +1,54 @@
+"""Runs are deterministic and resume bit for bit from a checkpoint."""
+import numpy as np
+import pytest
+
+from granular_slip import Simulation, SimulationError, SolverSettings
+from tests.conftest import deposit_scene
+
+
+def settle(n_steps, seed=7):
+    sim = Simulation(deposit_scene(n_columns=6, n_rows=4, seed=seed), dt=1e-4,
+                     solver=SolverSettings(tolerance=1e-4, max_iterations=500))
+    sim.run(n_steps)
+    return sim
+
+
+def state(sim):
+    return np.concatenate((sim.positions.ravel(), sim.angles, sim.velocities.ravel(), sim.omegas))
+
+
+def test_same_scene_and_seed_give_same_bits():
+    a, b = settle(400), settle(400)
+    assert np.array_equal(state(a), state(b))
+    assert np.array_equal(a.impulses, b.impulses)
+
+
+def test_other_seed_gives_other_run():
+    assert not np.array_equal(state(settle(50, seed=7)), state(settle(50, seed=8)))
+
+
+def test_checkpoint_resumes_bit_for_bit():
+    straight = settle(400)
+    first = settle(250)
+    saved = first.checkpoint()
+    resumed = Simulation(deposit_scene(n_columns=6, n_rows=4, seed=7), dt=1e-4,
+                         solver=SolverSettings(tolerance=1e-4, max_iterations=500))
+    resumed.restore(saved)
+    resumed.run(150)
+    assert np.array_equal(state(resumed), state(straight))
+    assert np.array_equal(resumed.statistics.iterations, straight.statistics.iterations)
+
+
+def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
+    scene = deposit_scene(n_columns=6, n_rows=2)
+    sim = Simulation(scene, dt=1e-4)
+    sim._state[3, 0] = 1e4  # body 3 would cross many diameters in one step
+    with pytest.raises(SimulationError, match=r"runaway velocity at step 1 .* bodies 3\b"):
+        sim.step()
+
+
+def test_nan_stops_the_run():
+    sim = Simulation(deposit_scene(n_columns=6, n_rows=2), dt=1e-4)
+    sim._state[5, 2] = np.nan
+    with pytest.raises(SimulationError, match=r"non-finite state at step 1 .* bodies 5\b"):
+        sim.step()

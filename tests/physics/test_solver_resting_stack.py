@@ -1,0 +1,50 @@
+"""Resting bodies: a tower of three polygons and a pile of 100 stay put, and the
+base carries their weight: sum of base normal impulses = total weight x dt."""
+import numpy as np
+import pytest
+
+from granular_slip import Scene, Simulation, SolverSettings
+from tests.conftest import DIAMETER, GRAVITY, deposit_scene, square
+
+DT = 1e-4
+
+
+def base_impulse(sim):
+    walls = sim.contacts.bodies[:, 0] < 0
+    return sim.impulses[walls, 0].sum(), sim.impulses[walls, 1].sum()
+
+
+@pytest.mark.parametrize("sides", [(1.0, 1.0, 1.0), (1.0, 0.8, 0.6)])
+def test_tower_of_three_rests_and_base_carries_weight(sides):
+    scene = Scene(gravity=(0.0, -GRAVITY))
+    scene.add_wall((0.0, 0.0), (0.0, 1.0), material="base")
+    # squares exactly face on face (pentagons have no flat top to stack on)
+    for level, side in enumerate(sides):
+        y = (sum(sides[:level]) + side / 2) * DIAMETER
+        scene.add_polygon(square(side * DIAMETER), (0.0, y), density=1000.0, material="grain")
+    scene.contact_law("grain", "base", friction=0.5)
+    scene.contact_law("grain", "grain", friction=0.5)
+    sim = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-10))
+    start = sim.positions.copy()
+    stats = sim.run(2000)
+    weight = sim.masses.sum() * GRAVITY
+    normal, tangential = base_impulse(sim)
+    assert normal == pytest.approx(weight * DT, rel=1e-9)
+    assert abs(tangential) < 1e-9 * weight * DT
+    assert np.abs(sim.positions - start).max() < 1e-9 * DIAMETER
+    assert stats.n_unconverged == 0
+
+
+def test_pile_of_100_settles_and_base_carries_weight():
+    scene = deposit_scene(n_columns=10, n_rows=10, periodic=True)
+    sim = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-6, max_iterations=5000))
+    sim.run(2500)  # 0.25 s: the grains fall at most ~16 d and come to rest
+    rest = sim.positions.copy()
+    sim.run(500)
+    # at rest: the weight of the pile goes to the base through converged contacts
+    weight = sim.masses.sum() * GRAVITY
+    normal, _ = base_impulse(sim)
+    assert normal == pytest.approx(weight * DT, rel=1e-4)  # tolerance 1e-6 on the impulses
+    assert np.abs(sim.positions - rest).max() < 1e-6 * DIAMETER
+    assert sim.kinetic_energy() < 1e-9 * weight * DIAMETER
+    assert sim.run(10).n_unconverged == 0
