@@ -17,7 +17,7 @@ import numpy as np
 from granular_slip.contact import ContactDetector
 from granular_slip.frame import Frame
 from granular_slip.solver import GaussSeidel, SolverSettings
-from granular_slip.validation import check_range
+from granular_slip.validation import check_range, check_vector
 
 
 class SimulationError(RuntimeError):
@@ -159,6 +159,17 @@ class Simulation:
             n_contacts=stats[:, 4].astype(np.int64),
         )
 
+    @property
+    def gravity(self):
+        """Acceleration of gravity (g_x, g_y) [m/s^2]."""
+        return self._gravity_step[0, :2] / self.dt
+
+    def set_gravity(self, gravity):
+        """Change the gravity vector [m/s^2], e.g. to tilt a deposited bed."""
+        g = check_vector("gravity", gravity)
+        self._gravity_step[: self.n_bodies, :2] = g * self.dt
+        self.solver.set_gravity(g)
+
     # --------------------------------------------------------------- stepping
     def run(self, n_steps, *, callback=None):
         """Advance ``n_steps`` steps; ``callback(self)`` after each one if given.
@@ -255,6 +266,7 @@ class Simulation:
             "angles": self.angles.copy(),
             "state": self._state.copy(),
             "step_count": self.step_count,
+            "gravity": self.gravity.copy(),
             "warm_keys": self.solver.keys.copy(),
             "warm_impulses": self.solver.impulses.copy(),
             "statistics": np.array(self._stats, dtype=np.float64).reshape(-1, 5),
@@ -268,6 +280,7 @@ class Simulation:
         self._state = np.ascontiguousarray(checkpoint["state"], dtype=np.float64).copy()
         self.step_count = int(checkpoint["step_count"])
         self.time = self.step_count * self.dt
+        self.set_gravity(checkpoint["gravity"])
         self.solver.restore(checkpoint["warm_keys"], checkpoint["warm_impulses"])
         self._stats = [tuple(row) for row in np.asarray(checkpoint["statistics"])]
         self.timings = dict(zip(("detection", "solver"), map(float, checkpoint["timings"])))

@@ -105,14 +105,21 @@ def polygon_contacts(
     the one most opposed to it, clipped to the reference face's extent. Each
     clipped end within ``alert`` of the face is a contact point placed midway
     between the end and the face: two points for face-to-face contacts, one for
-    vertex-to-face. ``capacity`` must be at least 2 n_pairs.
+    vertex-to-face. When no clipped end is within ``alert`` (the incident edge
+    lies beyond an end of the face: vertex near vertex), the incident edge's end
+    deepest below the face is the one point, so every pair separated by at most
+    ``alert`` has a point. ``capacity`` must be at least 2 n_pairs.
     """
     cdef Py_ssize_t p, i, j, ref, inc, r0, r1, i0, i1, e_ref, e_a, e_b, e_inc, k, e, count = 0
     cdef Py_ssize_t n_body = positions.shape[0]
     cdef float64_t shift, s_a, s_b, shift_ref, shift_inc, nx, ny, tx, ty, length
     cdef float64_t ax, ay, bx, by, ta, tb, qx, qy, sep, d, dmin, sign_n
+    cdef float64_t deep_x, deep_y
     cdef float64_t cx[2]
     cdef float64_t cy[2]
+    cdef float64_t seps[2]
+    cdef Py_ssize_t deep, n_ends
+    cdef bint beside
     cdef int64_t slot, feature
     with nogil:
         for p in range(n_pairs):
@@ -167,14 +174,21 @@ def polygon_contacts(
             cy[0] = world_vertices[e_inc, 1]
             cx[1] = world_vertices[k, 0] + shift_inc
             cy[1] = world_vertices[k, 1]
+            # its end deepest below the reference face: the one point kept when no
+            # clipped end is within alert (the incident edge lies beside the face,
+            # beyond one of its ends, and the bodies meet vertex to vertex)
+            deep = 0
+            if (cx[1] - ax) * nx + (cy[1] - ay) * ny < (cx[0] - ax) * nx + (cy[0] - ay) * ny:
+                deep = 1
+            deep_x = cx[deep]
+            deep_y = cy[deep]
             # clip the incident segment to 0 <= t <= length along the reference face
             ta = (cx[0] - ax) * tx + (cy[0] - ay) * ty
             tb = (cx[1] - ax) * tx + (cy[1] - ay) * ty
-            if (ta < 0 and tb < 0) or (ta > length and tb > length):
-                continue
+            beside = (ta < 0 and tb < 0) or (ta > length and tb > length)
             bx = cx[1] - cx[0]
             by = cy[1] - cy[0]
-            if ta != tb:
+            if ta != tb and not beside:
                 if ta < 0:
                     cx[0] = cx[0] + bx * (0 - ta) / (tb - ta)
                     cy[0] = cy[0] + by * (0 - ta) / (tb - ta)
@@ -188,7 +202,15 @@ def polygon_contacts(
                     cx[1] = cx[1] - bx * (tb - length) / (tb - ta)
                     cy[1] = cy[1] - by * (tb - length) / (tb - ta)
             for slot in range(2):
-                sep = (cx[slot] - ax) * nx + (cy[slot] - ay) * ny
+                seps[slot] = (cx[slot] - ax) * nx + (cy[slot] - ay) * ny
+            n_ends = 2
+            if beside or (seps[0] > alert and seps[1] > alert):
+                cx[0] = deep_x
+                cy[0] = deep_y
+                seps[0] = (deep_x - ax) * nx + (deep_y - ay) * ny
+                n_ends = 1
+            for slot in range(n_ends):
+                sep = seps[slot]
                 if sep > alert:
                     continue
                 qx = cx[slot] - 0.5 * sep * nx

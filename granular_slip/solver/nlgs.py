@@ -76,13 +76,17 @@ class GaussSeidel:
 
     def __init__(self, settings, gravity):
         self.settings = settings
-        g = np.asarray(gravity, dtype=np.float64)
-        self._up = -g / np.linalg.norm(g) if np.any(g) else np.array([0.0, 1.0])
+        self.set_gravity(gravity)
         self._criterion = CRITERIA[settings.criterion]
         self._norms = np.zeros(2)
         self.rows = np.zeros((0, self.row_width))
         self.pair = np.zeros((0, 2), dtype=np.int64)
         self.keys = np.zeros(0, dtype=np.int64)
+
+    def set_gravity(self, gravity):
+        """Direction of gravity, for the 'gravity' sweep order."""
+        g = np.asarray(gravity, dtype=np.float64)
+        self._up = -g / np.linalg.norm(g) if np.any(g) else np.array([0.0, 1.0])
 
     @property
     def impulses(self):

@@ -1,0 +1,153 @@
+"""Engine benchmark: a periodic chute of elongated pentagons tilted 29 degrees.
+
+Base friction 0.8, grain friction 0.3, dt sqrt(g/d) = 0.01, tolerance 1e-4 on
+LMGC90's 'Quad' norm. For each N the bed is deposited, tilted and let flow for a
+warm-up (cached in bench/.cache as a checkpoint), then the same flowing state is
+stepped with each solver variant. Reports steps/s, contacts, Gauss-Seidel
+sweeps per step, converged fraction, contact updates per second in the sweep,
+detection time per body and traced peak memory per body; and beside it the
+plain C sweep of ../shared/bench/nsgs_sweep_limit.c on a network of the same
+size, run in the same process tree, for the ratio.
+
+    python bench/engine.py                 # table
+    python bench/engine.py --json          # one JSON line: a list of records
+    python bench/engine.py --sizes 1000 --steps 100
+"""
+import argparse
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+import time
+import tracemalloc
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from granular_slip.chute import chute_simulation, tilted_gravity, at_rest
+from granular_slip.config import RunConfig
+from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
+from granular_slip.solver import SolverSettings
+
+HERE = Path(__file__).resolve().parent
+CACHE = HERE / ".cache"
+C_SWEEP = HERE.parent.parent / "shared" / "bench" / "nsgs_sweep_limit.c"
+ANGLE = 29.0
+LENGTH = {1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
+
+VARIANTS = {
+    "converged": SolverSettings(tolerance=1e-4, max_iterations=20000),
+    "capped_200": SolverSettings(tolerance=1e-4, max_iterations=200),
+    "no_warm_start": SolverSettings(tolerance=1e-4, max_iterations=20000, warm_start=False),
+    "detection_order": SolverSettings(tolerance=1e-4, max_iterations=20000, sweep_order="detection"),
+    "forward_only": SolverSettings(tolerance=1e-4, max_iterations=20000, symmetric=False),
+    "relaxation_0.8": SolverSettings(tolerance=1e-4, max_iterations=20000, relaxation=0.8),
+}
+
+
+def chute_config(n_bodies):
+    length = LENGTH.get(n_bodies, round(math.sqrt(n_bodies * 1.6)))
+    height = n_bodies * (math.pi / 4) / (0.80 * length)
+    return RunConfig.from_dict({
+        "particles": {"shape": "elongated", "elliptic_factor": 1.5, "friction": 0.3},
+        "base": {"friction": 0.8},
+        "chute": {"angle_deg": ANGLE, "height": height, "length": length},
+        "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+        "run": {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1},
+    })
+
+
+def flowing_state(n_bodies, warmup):
+    """A deposited, tilted bed after ``warmup`` seconds of flow (cached)."""
+    config = chute_config(n_bodies)
+    path = CACHE / f"flowing_{n_bodies}_{warmup:g}.h5"
+    sim = chute_simulation(config)
+    if path.exists():
+        sim.restore(load_checkpoint(path))
+        return config, sim
+    # deposit, then tilt
+    while not (sim.time > 0.2 and at_rest(sim)) and sim.time < 1.0:
+        sim.run(200)
+    sim.set_gravity(tilted_gravity(ANGLE, config.chute.gravity))
+    sim.run(int(round(warmup / sim.dt)))
+    CACHE.mkdir(exist_ok=True)
+    save_checkpoint(path, sim.checkpoint())
+    return config, sim
+
+
+def measure(config, checkpoint, settings, n_steps):
+    sim = chute_simulation(config, solver=settings)
+    sim.restore(checkpoint)
+    sim.timings = {"detection": 0.0, "solver": 0.0}
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    tic = time.perf_counter()
+    stats = sim.run(n_steps)
+    wall = time.perf_counter() - tic
+    peak = tracemalloc.get_traced_memory()[1] - before
+    tracemalloc.stop()
+    updates = float(np.sum(stats.iterations * stats.n_contacts))
+    mean_vx = float(np.mean(sim.velocities[:, 0]))
+    return {
+        "n_bodies": sim.n_bodies,
+        "steps": n_steps,
+        "ms_per_step": 1e3 * wall / n_steps,
+        "steps_per_s": n_steps / wall,
+        "contacts": float(np.mean(stats.n_contacts)),
+        "iterations_per_step": float(np.mean(stats.iterations)),
+        "iterations_max": int(np.max(stats.iterations)),
+        "converged_fraction": float(np.mean(stats.converged)),
+        "contact_updates_per_s": updates / sim.timings["solver"],
+        "solver_ms_per_step": 1e3 * sim.timings["solver"] / n_steps,
+        "detection_us_per_body": 1e6 * sim.timings["detection"] / n_steps / sim.n_bodies,
+        "peak_traced_bytes_per_body": peak / sim.n_bodies,
+        "mean_vx_after": mean_vx,
+    }
+
+
+def run_c_reference(n_bodies, n_contacts, sweeps=300):
+    """Contact updates per second of the plain C sweep on a network of this size."""
+    binary = CACHE / "nsgs_sweep_limit"
+    if not binary.exists():
+        CACHE.mkdir(exist_ok=True)
+        subprocess.run(["gcc", "-O3", "-march=native", "-o", str(binary), str(C_SWEEP), "-lm"], check=True)
+    out = subprocess.run([str(binary), str(n_bodies), str(n_contacts), str(sweeps)], check=True,
+                         capture_output=True, text=True).stdout
+    return float(re.search(r"([\d.]+) M contact-updates/s", out).group(1)) * 1e6
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000])
+    parser.add_argument("--steps", type=int, default=200, help="measured steps per variant")
+    parser.add_argument("--warmup", type=float, default=0.2, help="seconds of flow before measuring")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    parser.add_argument("--json", action="store_true", help="print one JSON line")
+    args = parser.parse_args(argv)
+    records = []
+    for n in args.sizes:
+        config, sim = flowing_state(n, args.warmup)
+        checkpoint = sim.checkpoint()
+        for name in args.variants:
+            record = {"variant": name, **measure(config, checkpoint, VARIANTS[name], args.steps)}
+            record["c_sweep_updates_per_s"] = run_c_reference(record["n_bodies"], int(record["contacts"]))
+            record["ratio_to_c_sweep"] = record["contact_updates_per_s"] / record["c_sweep_updates_per_s"]
+            record["machine"] = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"
+            records.append(record)
+            if not args.json:
+                print(f"N={record['n_bodies']:6d} {name:16s} {record['ms_per_step']:8.1f} ms/step "
+                      f"{record['contacts']:7.0f} contacts {record['iterations_per_step']:7.0f} sweeps "
+                      f"conv {record['converged_fraction']:.2f} "
+                      f"{record['contact_updates_per_s'] / 1e6:5.1f} M upd/s (C {record['c_sweep_updates_per_s'] / 1e6:5.1f}) "
+                      f"det {record['detection_us_per_body']:.2f} us/body "
+                      f"mem {record['peak_traced_bytes_per_body']:.0f} B/body", flush=True)
+    if args.json:
+        print(json.dumps(records))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

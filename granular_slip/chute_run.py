@@ -1,0 +1,334 @@
+"""A whole chute run: deposit, tilt, flow, sample, write the run file.
+
+Sampling during the flow (times counted from the tilt):
+
+* every ``run.sampling_interval``: one row of the time series (kinetic energy,
+  mean velocity, base stresses, solver cost, overlaps);
+* every ``run.snapshot_interval``, and every sample inside the final
+  ``run.averaging_window``: a snapshot (a Frame) in the run file;
+* at the end, profiles and wall quantities from the window's samples, with the
+  steady-state verdict of :mod:`granular_slip.analysis.steady`.
+
+Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
+(status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
+engine state; ``resume=True`` continues from it bit for bit. The checkpoint is
+removed when the run completes.
+"""
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from granular_slip.analysis.steady import steady_state
+from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
+from granular_slip.config import ConfigError
+from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
+from granular_slip.io.runfile import collect_provenance, load_run, write_run
+from granular_slip.sampling import Profiles, SlabGrid, WallSlip
+
+#: Deposition continues past settle_duration until at rest, at most this many times longer.
+MAX_SETTLE_FACTOR = 4.0
+#: The steady-state verdict fits lines through the window's samples: it needs at least this many.
+MIN_WINDOW_SAMPLES = 3
+
+SERIES_UNITS = {
+    "time": "s",
+    "kinetic_energy": "J/m",
+    "mean_velocity": "m/s",
+    "base_normal_stress": "Pa",
+    "base_shear_stress": "Pa",
+    "iterations_mean": "1",
+    "iterations_max": "1",
+    "unconverged_steps": "1",
+    "n_contacts": "1",
+    "mean_overlap": "m",
+    "max_overlap": "m",
+}
+
+
+class ChuteRun:
+    """One chute run from a :class:`~granular_slip.config.RunConfig`.
+
+    Parameters
+    ----------
+    config : RunConfig
+    path : str or os.PathLike
+        The run file to write (HDF5).
+    resume : bool
+        Continue from ``path``'s checkpoint if there is one.
+    """
+
+    def __init__(self, config, path, *, resume=False):
+        self.config = config
+        self.path = Path(path)
+        self.checkpoint_path = checkpoint_path(self.path)
+        run = config.run
+        dt = config.dt()
+        self.sample_every = max(1, round(run.sampling_interval / dt))
+        self.snapshot_every = max(1, round(run.snapshot_interval / dt))
+        self.flow_steps = round(run.duration / dt)
+        self.window_steps = round(run.averaging_window / dt)
+        self.settle_steps = round(run.settle_duration / dt)
+        if self.window_steps // self.sample_every < MIN_WINDOW_SAMPLES:
+            raise ConfigError(
+                f"run.averaging_window = {run.averaging_window!r} is out of range: must hold at least "
+                f"{MIN_WINDOW_SAMPLES} samples of run.sampling_interval = {run.sampling_interval!r} s")
+        self.sim = chute_simulation(config)
+        self.phase = "settle"
+        self.tilt_step = None
+        self.bed_height = math.nan
+        self.settled_at_rest = False
+        self.series = {name: [] for name in SERIES_UNITS}
+        self.frames = []
+        self.wall_seconds = 0.0
+        self._interval = []
+        if resume and self.checkpoint_path.exists():
+            self._restore()
+
+    # ----------------------------------------------------------------- loop
+    @property
+    def total_steps_estimate(self):
+        return self.settle_steps + self.flow_steps
+
+    def execute(self, progress=None):
+        """Run to the end and write the run file; returns the summary dict.
+
+        Parameters
+        ----------
+        progress : bool or None
+            Show a progress bar; None shows it only on a terminal.
+        """
+        sim = self.sim
+        started = time.perf_counter()
+        show = sys.stderr.isatty() if progress is None else progress
+        bar = tqdm(total=self.total_steps_estimate, initial=sim.step_count, disable=not show,
+                   mininterval=1.0, unit="step", dynamic_ncols=True)
+        last_tick, last_steps = time.perf_counter(), sim.step_count
+        while not self._done():
+            report = sim.step()
+            self._after_step(report)
+            bar.update(1)
+            if sim.step_count % 50 == 0 and show:
+                now = time.perf_counter()
+                rate = (sim.step_count - last_steps) / max(now - last_tick, 1e-9)
+                last_tick, last_steps = now, sim.step_count
+                bar.set_postfix_str(f"{self.phase} t={sim.time:.4f}s {rate:.0f} steps/s "
+                                    f"contacts={sim.contacts.n_contacts} it={report.iterations}")
+            if sim.step_count % self.config.run.checkpoint_interval == 0:
+                self.wall_seconds += time.perf_counter() - started
+                started = time.perf_counter()
+                self._checkpoint()
+        bar.close()
+        self.wall_seconds += time.perf_counter() - started
+        summary = self._finish()
+        self.checkpoint_path.unlink(missing_ok=True)
+        return summary
+
+    def _done(self):
+        return self.phase == "flow" and self.sim.step_count - self.tilt_step >= self.flow_steps
+
+    def _after_step(self, report):
+        sim = self.sim
+        if self.phase == "settle":
+            long_enough = sim.step_count >= self.settle_steps
+            rest = long_enough and sim.step_count % 100 == 0 and at_rest(sim)
+            if rest or sim.step_count >= MAX_SETTLE_FACTOR * self.settle_steps:
+                self.settled_at_rest = bool(rest)
+                self._tilt()
+            return
+        self._interval.append((report.iterations, report.converged))
+        flow_step = sim.step_count - self.tilt_step
+        if flow_step % self.sample_every == 0:
+            self._sample(flow_step)
+        in_window = flow_step > self.flow_steps - self.window_steps
+        if flow_step % self.snapshot_every == 0 or (in_window and flow_step % self.sample_every == 0):
+            self.frames.append(sim.frame())
+
+    def _tilt(self):
+        sim = self.sim
+        profiles = Profiles(self._grid(), self.config.particles.density).accumulate(sim.frame())
+        self.bed_height = bed_height_from_profile(profiles)
+        sim.set_gravity(tilted_gravity(self.config.chute.angle_deg, self.config.chute.gravity))
+        self.phase = "flow"
+        self.tilt_step = sim.step_count
+        self.frames.append(sim.frame())
+
+    def _grid(self):
+        d = self.config.particles.diameter
+        top = float(np.max(self.sim.positions[:, 1])) + 2 * d
+        return SlabGrid(self.config.run.slab_width * d, top)
+
+    def _sample(self, flow_step):
+        sim = self.sim
+        contacts = sim.contacts
+        length = self.config.chute.length * self.config.particles.diameter
+        base = contacts.bodies[:, 0] < 0
+        impulses = sim.impulses
+        # base tangent is (-1, 0): the x-force of the base on the grains is -r_t / dt
+        shear = float(np.sum(impulses[base, 1])) / (sim.dt * length)
+        normal = float(np.sum(impulses[base, 0])) / (sim.dt * length)
+        overlap = np.maximum(-contacts.gaps, 0.0)
+        iterations = np.array([it for it, _ in self._interval])
+        unconverged = sum(1 for _, ok in self._interval if not ok)
+        self._interval = []
+        row = {
+            "time": flow_step * sim.dt,
+            "kinetic_energy": sim.kinetic_energy(),
+            "mean_velocity": float(sim.masses @ sim.velocities[:, 0] / sim.masses.sum()),
+            "base_normal_stress": normal,
+            "base_shear_stress": shear,
+            "iterations_mean": float(iterations.mean()),
+            "iterations_max": float(iterations.max()),
+            "unconverged_steps": float(unconverged),
+            "n_contacts": float(contacts.n_contacts),
+            "mean_overlap": float(overlap.mean()) if overlap.size else 0.0,
+            "max_overlap": float(overlap.max()) if overlap.size else 0.0,
+        }
+        for name, value in row.items():
+            self.series[name].append(value)
+
+    # ------------------------------------------------------------- results
+    def window_frames(self):
+        """Frames sampled in the final averaging window."""
+        start = (self.flow_steps - self.window_steps) * self.sim.dt
+        tilt_time = self.tilt_step * self.sim.dt
+        return [f for f in self.frames if f.time - tilt_time > start * (1 + 1e-12)
+                and round((f.time - tilt_time) / self.sim.dt) % self.sample_every == 0]
+
+    def _series_arrays(self):
+        return {name: (np.asarray(values, dtype=np.float64), SERIES_UNITS[name])
+                for name, values in self.series.items()}
+
+    def _finish(self):
+        window = self.window_frames()
+        summary = summarize(self.config, {n: np.asarray(v) for n, v in self.series.items()}, window,
+                            self.bed_height, self.settled_at_rest, self.wall_seconds,
+                            self.sim.statistics)
+        profiles, wall = results_tables(summary, window, self.config)
+        self._write("complete", profiles, wall)
+        return summary
+
+    def _write(self, status, profiles=None, wall=None):
+        provenance = collect_provenance(seed=self.config.run.seed, wall_time_s=self.wall_seconds)
+        statistics = self.sim.statistics
+        provenance.update({"status": status, "bed_height_m": self.bed_height,
+                           "settled_at_rest": int(self.settled_at_rest),
+                           "steps": statistics.n_steps, "unconverged_steps": statistics.n_unconverged,
+                           "iterations_mean": float(np.mean(statistics.iterations)) if statistics.n_steps else 0.0})
+        write_run(self.path, config_toml=self.config.to_toml(), run_id=self.config.run_id(),
+                  provenance=provenance, frames=self.frames or [self.sim.frame()],
+                  series=self._series_arrays(), profiles=profiles, wall=wall)
+
+    # ---------------------------------------------------------- checkpoint
+    def _checkpoint(self):
+        if self.frames:
+            self._write("running")
+        state = {f"sim_{k}": v for k, v in self.sim.checkpoint().items()}
+        state.update({
+            "phase": self.phase,
+            "tilt_step": -1 if self.tilt_step is None else self.tilt_step,
+            "bed_height": self.bed_height,
+            "settled_at_rest": self.settled_at_rest,
+            "wall_seconds": self.wall_seconds,
+            "n_frames": len(self.frames),
+            "interval": np.array(self._interval, dtype=np.float64).reshape(-1, 2),
+            "config_toml": self.config.to_toml(),
+        })
+        state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
+        save_checkpoint(self.checkpoint_path, state)
+
+    def _restore(self):
+        state = load_checkpoint(self.checkpoint_path)
+        if state["config_toml"] != self.config.to_toml():
+            raise ValueError(f"{self.checkpoint_path}: the checkpoint belongs to another configuration")
+        self.sim.restore({k[4:]: v for k, v in state.items() if k.startswith("sim_")})
+        self.phase = state["phase"]
+        self.tilt_step = None if state["tilt_step"] < 0 else state["tilt_step"]
+        self.bed_height = state["bed_height"]
+        self.settled_at_rest = state["settled_at_rest"]
+        self.wall_seconds = state["wall_seconds"]
+        self._interval = [(int(a), bool(b)) for a, b in state["interval"]]
+        self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
+        self.frames = list(load_run(self.path).frames[: state["n_frames"]]) if state["n_frames"] else []
+
+
+def checkpoint_path(path):
+    """The checkpoint ``<path>.checkpoint`` beside the run file ``path``."""
+    return Path(str(path) + ".checkpoint")
+
+
+def bed_height_from_profile(profiles):
+    """H = integral of phi dy / phi_bulk [m], phi_bulk the median solid fraction
+    of the slabs between 20 % and 60 % of the highest slab holding grains."""
+    phi = profiles.solid_fraction
+    y = profiles.y
+    width = y[1] - y[0] if y.size > 1 else 2 * y[0]
+    top = y[np.flatnonzero(phi > 0)[-1]]
+    bulk = (y > 0.2 * top) & (y < 0.6 * top)
+    phi_bulk = float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max())
+    return float(np.sum(phi) * width / phi_bulk)
+
+
+def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, statistics):
+    """Wall scalars, steady verdict and cost of a finished run, as a flat dict."""
+    d, g = config.particles.diameter, config.chute.gravity
+    n_bodies = window[0].n_bodies if window else 0
+    mass = float(window[0].masses.sum()) if window else math.nan
+    verdict = steady_state(series["time"], series["mean_velocity"], series["kinetic_energy"],
+                           series["base_shear_stress"], series["base_normal_stress"],
+                           window=config.run.averaging_window,
+                           tan_theta=math.tan(math.radians(config.chute.angle_deg)),
+                           velocity_scale=math.sqrt(g * d), energy_scale=mass * g * d)
+    summary = {"run_id": config.run_id(), "n_bodies": n_bodies, "bed_height": bed_height,
+               "bed_height_over_d": bed_height / d, "settled_at_rest": settled_at_rest,
+               **verdict.to_dict()}
+    grid = SlabGrid(config.run.slab_width * d, max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d)
+    wall = WallSlip(grid, config.particles.density).compute(window)
+    profiles = wall.profiles
+    summary.update({
+        "v_slip": wall.v_slip, "v_sliding": wall.v_sliding, "v_rolling": wall.v_rolling,
+        "gamma_dot_wall": wall.shear_rate, "mu_w": wall.mu_w, "mu_pw": config.base.friction,
+        "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
+        "slip_number": wall.v_slip / (wall.shear_rate * d) if wall.shear_rate else math.nan,
+        "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
+        "mean_velocity": float(np.mean(series["mean_velocity"][series["time"] >= series["time"][-1]
+                                                               - config.run.averaging_window])),
+        "tan_theta": math.tan(math.radians(config.chute.angle_deg)),
+        "wall_seconds": wall_seconds,
+        "steps": int(statistics.n_steps),
+        "unconverged_steps": int(statistics.n_unconverged),
+        "iterations_mean": float(np.mean(statistics.iterations)) if statistics.n_steps else 0.0,
+        "wall_seconds_per_simulated_second": wall_seconds / (statistics.n_steps * config.dt()),
+    })
+    summary["_profiles"] = profiles
+    return summary
+
+
+PROFILE_UNITS = {
+    "y": "m", "solid_fraction": "1", "velocity": "m/s", "omega": "rad/s", "granular_temperature": "m^2/s^2",
+    "stress": "Pa", "pressure": "Pa", "shear_stress": "Pa", "mu_star": "1", "sxy_over_syy": "1",
+    "sxy_over_syx": "1", "syy_over_sxx": "1", "shear_rate": "1/s", "inertial_number": "1",
+}
+WALL_UNITS = {
+    "v_slip": "m/s", "v_sliding": "m/s", "v_rolling": "m/s", "gamma_dot_wall": "1/s", "mu_w": "1", "mu_pw": "1",
+    "pressure_wall": "Pa", "inertial_number_wall": "1", "slip_number": "1", "flow_rate": "m^2/s",
+    "flow_rate_no_slip": "m^2/s", "mean_velocity": "m/s", "tan_theta": "1", "bed_height": "m",
+    "steady": "1", "flowing": "1", "velocity_drift": "1", "energy_drift": "1", "momentum_balance_error": "1",
+}
+
+
+def results_tables(summary, window, config):
+    """(profiles, wall) dicts of (value, units) for the run file."""
+    profiles = summary["_profiles"]
+    table = {name: (np.asarray(getattr(profiles, name)), units) for name, units in PROFILE_UNITS.items()}
+    wall = {name: (float(summary[name]), units) for name, units in WALL_UNITS.items()}
+    return table, wall
+
+
+def run_chute(config, path, *, resume=False, progress=None):
+    """Run a chute config to completion; returns the summary dict (see :func:`summarize`)."""
+    return ChuteRun(config, path, resume=resume).execute(progress=progress)

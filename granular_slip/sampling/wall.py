@@ -1,0 +1,216 @@
+"""Slip, shear rate, friction and inertial number at the base of the chute.
+
+The base is the wall whose line is ``y = 0`` with normal ``+y``; x is the
+flow direction. Over a window of frames:
+
+* grains touching the base in a frame are the bodies with at least one base
+  contact of positive normal impulse; each counts once per frame;
+* ``v_slip`` = mean of v_x over those (grain, frame) samples;
+* ``v_sliding`` = mean over the same samples of the x velocity of the grain's
+  material point at its base contact, ``v_x - omega arm_y`` with ``arm`` the
+  centre-to-point vector (``v + omega x arm``; the mean of the grain's base
+  contact points when it has several). The base does not move, so this is
+  the sliding velocity of the contact;
+* ``v_rolling`` = mean of ``-omega d / 2`` (omega counter-clockwise
+  positive, d the grain's area-equivalent diameter): the letter's
+  ``omega d_p / 2`` with omega counted positive in the clockwise sense, that
+  of rolling down the slope, so it adds to the sliding part. Exactly,
+  ``v_slip - v_sliding - v_rolling = <omega (d / 2 - h)>`` with ``h = -arm_y``
+  the depth of the contact below the centre: the split is exact when
+  contacts lie half a diameter below the centres;
+* ``shear_rate`` (gamma_dot_w) = slope of the least-squares line through the
+  slab velocities v_x(y) at the slab centres in ``[band[0] d, band[1] d]``,
+  d the mass-weighted mean diameter, default band ``[0.5 d, 3.5 d]``;
+* ``mu_w`` with ``mu_w_method="contacts"`` (default) = ``|sum f_x| / sum f_y``
+  over all base contacts of the window, f the force of the base on the
+  grains: the tangential over the normal traction of the wall, exact whatever
+  the slabs; with ``"stress"`` = ``|sigma_xy / sigma_yy|`` in the lowest slab,
+  which equals it when the lowest slab lies below the centres of the grains
+  touching the base and holds no velocity fluctuations (mirror branches);
+* ``pressure`` = p of the lowest slab, and ``inertial_number`` =
+  ``|shear_rate| d / sqrt(pressure / rho_p)`` (NaN if p <= 0).
+"""
+import math
+
+import numpy as np
+
+from granular_slip.sampling.branches import contact_forces
+from granular_slip.sampling.profiles import Profiles
+
+_MU_W_METHODS = ("contacts", "stress")
+
+
+def _base_wall_index(frame):
+    """Index of the wall y = 0 with normal +y."""
+    scale = float(np.mean(frame.diameters)) if frame.n_bodies else 1.0
+    for index, (point, normal) in enumerate(zip(frame.wall_points, frame.wall_normals)):
+        if abs(point[1]) <= 1e-9 * scale and abs(normal[0]) <= 1e-12 and abs(normal[1] - 1.0) <= 1e-12:
+            return index
+    raise ValueError("WallSlip: the frame has no base wall (line y = 0 with normal +y)")
+
+
+class WallSlip:
+    """Slip velocity and its sliding and rolling parts, wall shear rate, wall friction.
+
+    Definitions in the module docstring.
+
+    Parameters
+    ----------
+    grid : SlabGrid
+        Slabs for the velocity and stress profiles.
+    density : float
+        Grain material density rho_p [kg/m^3], > 0.
+    band : tuple of float
+        Lower and upper bound of the heights of the slab centres used to fit
+        the wall shear rate, in mean diameters; default ``(0.5, 3.5)``.
+    mu_w_method : {"contacts", "stress"}
+        How :attr:`mu_w` is measured; default ``"contacts"``.
+    """
+
+    def __init__(self, grid, density, band=(0.5, 3.5), mu_w_method="contacts"):
+        low, high = band
+        if not (math.isfinite(low) and math.isfinite(high) and 0 <= low < high):
+            raise ValueError(f"WallSlip: band must satisfy 0 <= band[0] < band[1] (diameters), got {band!r}")
+        if mu_w_method not in _MU_W_METHODS:
+            raise ValueError(f"WallSlip: mu_w_method must be one of {_MU_W_METHODS}, got {mu_w_method!r}")
+        if not (math.isfinite(density) and density > 0):
+            raise ValueError(f"WallSlip: density must be a finite number > 0 [kg/m^3], got {density!r}")
+        self._grid = grid
+        self._density = float(density)
+        self._band = (float(low), float(high))
+        self._mu_w_method = mu_w_method
+        self._results = None
+
+    def compute(self, frames):
+        """Average over a window of frames.
+
+        Parameters
+        ----------
+        frames : iterable of Frame
+
+        Returns
+        -------
+        WallSlip
+            ``self``.
+
+        Raises
+        ------
+        ValueError
+            If no grain touches the base in any frame, or fewer than two slabs
+            with mass have their centre in the band.
+        """
+        profiles = Profiles(self._grid, self._density)
+        n_samples = 0
+        slip = sliding = rolling = 0.0
+        tangential = normal = 0.0
+        for frame in frames:
+            profiles.accumulate(frame)
+            base = frame.contact_bodies[:, 0] == -1 - _base_wall_index(frame)
+            forces = contact_forces(frame)[base]
+            tangential += float(forces[:, 0].sum())
+            normal += float(forces[:, 1].sum())
+            pressing = base & (frame.contact_impulses[:, 0] > 0)
+            grains, slot = np.unique(frame.contact_bodies[pressing, 1], return_inverse=True)
+            if grains.shape[0] == 0:
+                continue
+            arm_y = np.bincount(slot, frame.contact_arms[pressing, 1, 1]) / np.bincount(slot)
+            vx, omega = frame.velocities[grains, 0], frame.omegas[grains]
+            n_samples += grains.shape[0]
+            slip += float(vx.sum())
+            sliding += float(np.sum(vx - omega * arm_y))
+            rolling += float(np.sum(-0.5 * omega * frame.diameters[grains]))
+        if n_samples == 0:
+            raise ValueError("WallSlip.compute: no grain touches the base in the frames given")
+        diameter = profiles.mean_diameter
+        centres = profiles.y
+        in_band = (
+            (centres >= self._band[0] * diameter)
+            & (centres <= self._band[1] * diameter)
+            & np.isfinite(profiles.velocity[:, 0])
+        )
+        if np.count_nonzero(in_band) < 2:
+            raise ValueError(
+                f"WallSlip.compute: fewer than two slabs with mass in the band {self._band} diameters"
+            )
+        y, vx = centres[in_band], profiles.velocity[in_band, 0]
+        shear_rate = float(np.sum((y - y.mean()) * (vx - vx.mean())) / np.sum((y - y.mean()) ** 2))
+        stress = profiles.stress[0]
+        pressure = float(0.5 * (stress[0, 0] + stress[1, 1]))
+        if self._mu_w_method == "contacts":
+            mu_w = abs(tangential) / normal
+        else:
+            mu_w = abs(float(stress[0, 1] / stress[1, 1]))
+        self._results = {
+            "profiles": profiles,
+            "v_slip": slip / n_samples,
+            "v_sliding": sliding / n_samples,
+            "v_rolling": rolling / n_samples,
+            "shear_rate": shear_rate,
+            "mu_w": mu_w,
+            "pressure": pressure,
+            "inertial_number": (
+                abs(shear_rate) * diameter / math.sqrt(pressure / self._density) if pressure > 0 else math.nan
+            ),
+            "n_samples": n_samples,
+        }
+        return self
+
+    def _result(self, name):
+        if self._results is None:
+            raise RuntimeError("WallSlip: not computed yet; call compute(frames) first")
+        return self._results[name]
+
+    @property
+    def band(self):
+        """tuple of float: Heights of the shear-rate fit band, in mean diameters."""
+        return self._band
+
+    @property
+    def mu_w_method(self):
+        """str: How mu_w is measured, "contacts" or "stress"."""
+        return self._mu_w_method
+
+    @property
+    def profiles(self):
+        """Profiles: The slab profiles of the window."""
+        return self._result("profiles")
+
+    @property
+    def n_samples(self):
+        """int: Number of (grain touching the base, frame) samples."""
+        return self._result("n_samples")
+
+    @property
+    def v_slip(self):
+        """float: Mean x velocity of the grains touching the base [m/s]."""
+        return self._result("v_slip")
+
+    @property
+    def v_sliding(self):
+        """float: Mean x velocity of the grain material at the base contacts [m/s]."""
+        return self._result("v_sliding")
+
+    @property
+    def v_rolling(self):
+        """float: Mean -omega d / 2 of the grains touching the base [m/s]."""
+        return self._result("v_rolling")
+
+    @property
+    def shear_rate(self):
+        """float: Wall shear rate gamma_dot_w, least-squares slope of v_x(y) in the band [1/s]."""
+        return self._result("shear_rate")
+
+    @property
+    def mu_w(self):
+        """float: Effective wall friction coefficient, by :attr:`mu_w_method`."""
+        return self._result("mu_w")
+
+    @property
+    def pressure(self):
+        """float: Pressure p of the lowest slab [Pa]."""
+        return self._result("pressure")
+
+    @property
+    def inertial_number(self):
+        """float: |gamma_dot_w| d / sqrt(p / rho_p) at the wall."""
+        return self._result("inertial_number")
