@@ -185,7 +185,7 @@ def solve(
     const int64_t[::1] order,              # IN (n_contacts,) sweep order
     bint symmetric,                        # IN reverse the order every other sweep
     float64_t tolerance, Py_ssize_t max_iterations, int criterion,
-    float64_t relaxation,                  # IN r <- w r_local + (1 - w) r_old, w in (0, 1]
+    float64_t relaxation,                  # IN r <- proj(w r_local + (1 - w) r_old), w in (0, 2)
     float64_t[::1] norms,                  # OUT (2,) the two norms of the last sweep
 ):
     """Gauss-Seidel sweeps until converged or ``max_iterations``; returns the sweeps done.
@@ -241,8 +241,15 @@ def solve(
                 mu = rows[k, MU]
                 _coulomb(wnn, wnt, wtt, fn, ft, mu, &rn, &rt)
                 if relaxation != 1.0:
+                    # relaxed step, projected back on the Coulomb cone
                     rn = relaxation * rn + (1.0 - relaxation) * rn0
                     rt = relaxation * rt + (1.0 - relaxation) * rt0
+                    if rn < 0.0:
+                        rn = 0.0
+                    if rt > mu * rn:
+                        rt = mu * rn
+                    elif rt < -mu * rn:
+                        rt = -mu * rn
                 dn = rn - rn0
                 dt = rt - rt0
                 if dn != 0.0 or dt != 0.0:

@@ -11,7 +11,7 @@ from granular_slip.solver import _nlgs
 from granular_slip.validation import check_choice, check_integer, check_range
 
 CRITERIA = {"quad": _nlgs.CRITERION_QUAD, "maxm": _nlgs.CRITERION_MAXM}
-SWEEP_ORDERS = ("detection", "gravity")
+SWEEP_ORDERS = ("detection", "gravity", "gravity_up")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,7 +32,9 @@ class SolverSettings:
     symmetric : bool
         Reverse the order every other sweep.
     relaxation : float
-        Under-relaxation weight in (0, 1]; 1 is plain Gauss-Seidel.
+        Relaxation weight w in (0, 2): r <- proj_K(w r_local + (1 - w) r_old),
+        projected on the Coulomb cone K; 1 is plain Gauss-Seidel, w > 1
+        over-relaxation.
     warm_start : bool
         Start each step from the previous step's impulses of the same contacts.
     """
@@ -50,7 +52,7 @@ class SolverSettings:
         check_integer("max_iterations", self.max_iterations, low=1)
         check_choice("criterion", self.criterion, tuple(CRITERIA))
         check_choice("sweep_order", self.sweep_order, SWEEP_ORDERS)
-        check_range("relaxation", self.relaxation, low=0.0, high=1.0, low_open=True)
+        check_range("relaxation", self.relaxation, low=0.0, high=2.0, low_open=True, high_open=True)
 
 
 @dataclass(frozen=True)
@@ -140,6 +142,8 @@ class GaussSeidel:
         if self.settings.sweep_order == "detection":
             return np.arange(contacts.n_contacts, dtype=np.int64)
         height = contacts.points @ self._up
+        if self.settings.sweep_order == "gravity_up":
+            height = -height
         return np.argsort(-height, kind="stable").astype(np.int64)
 
     def restore(self, keys, impulses):
