@@ -3,7 +3,11 @@
 Sampling during the flow (times counted from the tilt):
 
 * every ``run.sampling_interval``: one row of the time series (kinetic energy,
-  mean velocity, base stresses, solver cost, overlaps);
+  mean velocity, base stresses, solver cost, overlaps). Kinetic energy,
+  velocity, contacts and overlaps are those of the sampled step; the base
+  stresses and the solver cost are averages over the steps of the interval
+  (the base impulses summed over them), so that over any run of samples the
+  mean base stresses balance the weight up to the change of momentum;
 * every ``run.snapshot_interval``, and every sample inside the final
   ``run.averaging_window``: a snapshot (a Frame) in the run file;
 * at the end, profiles and wall quantities from the window's samples, with the
@@ -140,7 +144,10 @@ class ChuteRun:
                 self.settled_at_rest = bool(rest)
                 self._tilt()
             return
-        self._interval.append((report.iterations, report.converged))
+        base = sim.contacts.bodies[:, 0] < 0
+        impulses = sim.impulses[base]
+        self._interval.append((report.iterations, report.converged,
+                               float(np.sum(impulses[:, 0])), float(np.sum(impulses[:, 1]))))
         flow_step = sim.step_count - self.tilt_step
         if flow_step % self.sample_every == 0:
             self._sample(flow_step)
@@ -166,15 +173,15 @@ class ChuteRun:
         sim = self.sim
         contacts = sim.contacts
         length = self.config.chute.length * self.config.particles.diameter
-        base = contacts.bodies[:, 0] < 0
-        impulses = sim.impulses
-        # base tangent is (-1, 0): the x-force of the base on the grains is -r_t / dt
-        shear = float(np.sum(impulses[base, 1])) / (sim.dt * length)
-        normal = float(np.sum(impulses[base, 0])) / (sim.dt * length)
-        overlap = np.maximum(-contacts.gaps, 0.0)
-        iterations = np.array([it for it, _ in self._interval])
-        unconverged = sum(1 for _, ok in self._interval if not ok)
+        interval = np.array(self._interval, dtype=np.float64)
         self._interval = []
+        duration = interval.shape[0] * sim.dt
+        # base tangent is (-1, 0): shear = sum r_t / (T L) is the traction resisting flow along +x
+        normal = float(np.sum(interval[:, 2])) / (duration * length)
+        shear = float(np.sum(interval[:, 3])) / (duration * length)
+        overlap = np.maximum(-contacts.gaps, 0.0)
+        iterations = interval[:, 0]
+        unconverged = int(np.count_nonzero(interval[:, 1] == 0))
         row = {
             "time": flow_step * sim.dt,
             "kinetic_energy": sim.kinetic_energy(),
@@ -235,7 +242,7 @@ class ChuteRun:
             "settled_at_rest": self.settled_at_rest,
             "wall_seconds": self.wall_seconds,
             "n_frames": len(self.frames),
-            "interval": np.array(self._interval, dtype=np.float64).reshape(-1, 2),
+            "interval": np.array(self._interval, dtype=np.float64).reshape(-1, 4),
             "config_toml": self.config.to_toml(),
         })
         state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
@@ -251,7 +258,8 @@ class ChuteRun:
         self.bed_height = state["bed_height"]
         self.settled_at_rest = state["settled_at_rest"]
         self.wall_seconds = state["wall_seconds"]
-        self._interval = [(int(a), bool(b)) for a, b in state["interval"]]
+        self._interval = [(int(it), bool(ok), float(normal), float(shear))
+                          for it, ok, normal, shear in state["interval"]]
         self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
         self.frames = list(load_run(self.path).frames[: state["n_frames"]]) if state["n_frames"] else []
 

@@ -219,7 +219,7 @@ class SolverSection(_Section):
     dt_scaled: float | None = _number(None, gt=0, optional=True)
     theta: float = _number(0.5, ge=0.5, le=1)
     tolerance: float = _number(1e-4, gt=0, lt=1)
-    max_iterations: int = _integer(2000, ge=1)
+    max_iterations: int = _integer(20000, ge=1)
     criterion: str = _choice("quad", "quad", "maxm")
 
     def __post_init__(self):

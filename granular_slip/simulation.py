@@ -193,7 +193,7 @@ class Simulation:
         begin = self._state.copy()
         self._check_state(begin[:n], self.step_count + 1)
         tic = time.perf_counter()
-        contacts = self.detector.detect(self.positions, self.angles, self._alert())
+        contacts = self.solver.in_sweep_order(self.detector.detect(self.positions, self.angles, self._alert()))
         toc = time.perf_counter()
         materials0 = self._side_materials[contacts.bodies[:, 0]]
         materials1 = self.scene.body_materials[contacts.bodies[:, 1]]

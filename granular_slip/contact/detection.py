@@ -39,6 +39,11 @@ class Contacts:
     def n_contacts(self):
         return self.keys.shape[0]
 
+    def take(self, order):
+        """The contacts rearranged (copies): row k of the result is row order[k]."""
+        return Contacts(self.bodies[order], self.keys[order], self.points[order], self.normals[order],
+                        self.gaps[order], self.arms[order])
+
 
 def edge_normals(local_vertices, offsets):
     """Outward unit normal of every edge k -> k+1 of every polygon.

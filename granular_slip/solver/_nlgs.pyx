@@ -19,6 +19,8 @@ cdef enum:
     ACTIVE = 11
     RN = 12     # impulses [N s / m]
     RT = 13
+    SKIP_UNTIL = 14   # sweep before which a zero-impulse contact is not visited
+    SKIP_COUNT = 15   # consecutive visits that left it at zero
     N_COLUMNS = 16
 
 ROW_WIDTH = N_COLUMNS
@@ -84,6 +86,8 @@ def prepare(
             rows[k, WNT] = ai * bi * ii + aj * bj * ij
             rows[k, WTT] = mi + mj + bi * bi * ii + bj * bj * ij
             rows[k, MU] = friction[k]
+            rows[k, SKIP_UNTIL] = 0.0
+            rows[k, SKIP_COUNT] = 0.0
             un = (nx * (velocities[j, 0] - velocities[i, 0]) + ny * (velocities[j, 1] - velocities[i, 1])
                   + aj * velocities[j, 2] - ai * velocities[i, 2])
             gp = gaps[k] + (1.0 - theta) * dt * un
@@ -186,7 +190,9 @@ def solve(
     bint symmetric,                        # IN reverse the order every other sweep
     float64_t tolerance, Py_ssize_t max_iterations, int criterion,
     float64_t relaxation,                  # IN r <- proj(w r_local + (1 - w) r_old), w in (0, 2)
-    float64_t[::1] norms,                  # OUT (2,) the two norms of the last sweep
+    bint skip_zero,                        # IN visit zero-impulse contacts less and less often
+    Py_ssize_t check_interval,             # IN evaluate the norms every this many sweeps, >= 1
+    float64_t[::1] norms,                  # OUT (2,) the two norms of the last checked sweep
 ):
     """Gauss-Seidel sweeps until converged or ``max_iterations``; returns the sweeps done.
 
@@ -198,15 +204,27 @@ def solve(
     'maxm': sqrt(max |DV|^2) / sqrt(mean |WR|^2) < tol and
             sqrt(max |DV|^2 |r|^2) / mean r.WR < tol.
     A sweep in which no contact carries an impulse is converged.
+
+    With ``skip_zero``, a contact left at zero impulse n times in a row is not
+    visited for the next n sweeps (LMGC90's trick: separated contacts cost
+    little). Convergence is then declared only on a full sweep, which visits
+    every contact: a sweep of the skipping kind that meets the tolerance is
+    followed by a full one.
+
+    The norms cost about a third of an update; ``check_interval`` > 1
+    evaluates them only on every check_interval-th sweep (and the sweep after
+    a skipping sweep met the tolerance), at the price of up to
+    check_interval - 1 extra sweeps.
     """
     cdef Py_ssize_t m = rows.shape[0], sweep = 0, s, k, i, j
     cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
     cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
     cdef float64_t sum_dvdv, sum_dvdvrr, max_dvdv, max_dvdvrr, sum_wrwr, sum_wrr, n_active
     cdef float64_t first = 0.0, second = 0.0
-    cdef bint converged = False
+    cdef bint converged = False, full = True, checking
     with nogil:
         for sweep in range(max_iterations):
+            checking = (sweep + 1) % check_interval == 0 or (full and skip_zero) or sweep + 1 == max_iterations
             sum_dvdv = 0.0
             sum_dvdvrr = 0.0
             max_dvdv = 0.0
@@ -220,6 +238,8 @@ def solve(
                 else:
                     k = order[s]
                 if rows[k, ACTIVE] == 0.0:
+                    continue
+                if not full and rows[k, SKIP_UNTIL] > sweep:
                     continue
                 i = pair[k, 0]
                 j = pair[k, 1]
@@ -256,6 +276,14 @@ def solve(
                     rows[k, RN] = rn
                     rows[k, RT] = rt
                     _apply(rows, k, i, j, velocities, inverse_mass, dn, dt)
+                if skip_zero:
+                    if rn == 0.0 and rt == 0.0:
+                        rows[k, SKIP_COUNT] += 1.0
+                        rows[k, SKIP_UNTIL] = sweep + 1 + rows[k, SKIP_COUNT]
+                    else:
+                        rows[k, SKIP_COUNT] = 0.0
+                if not checking:
+                    continue
                 # convergence sums
                 ren = 0.5 * (rn + rn0)
                 ret = 0.5 * (rt + rt0)
@@ -281,6 +309,8 @@ def solve(
                 wrt = wnt * rn + wtt * rt
                 sum_wrwr += 0.5 * (wrn * wrn + wrt * wrt)
                 sum_wrr += 0.5 * (wrn * rn + wrt * rt)
+            if not checking:
+                continue
             if n_active == 0.0:
                 first = 0.0
                 second = 0.0
@@ -291,8 +321,12 @@ def solve(
                 first = sqrt(max_dvdv) / sqrt(sum_wrwr / n_active)
                 second = sqrt(max_dvdvrr) / (sum_wrr / n_active)
             if first < tolerance and second < tolerance:
-                converged = True
-                break
+                if full:
+                    converged = True
+                    break
+                full = True
+            else:
+                full = not skip_zero
     norms[0] = first
     norms[1] = second
     return sweep + 1, converged

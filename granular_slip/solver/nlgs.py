@@ -27,8 +27,8 @@ class SolverSettings:
     criterion : {'quad', 'maxm'}
         LMGC90's quadratic-mean or maximum norms (see ``_nlgs.solve``).
     sweep_order : {'detection', 'gravity'}
-        Contacts in detection order, or sorted from top to bottom along gravity
-        (weights travel down a pile within one sweep).
+        Contacts in detection order, sorted from top to bottom along gravity
+        (weights travel down a pile within one sweep), or bottom to top.
     symmetric : bool
         Reverse the order every other sweep.
     relaxation : float
@@ -37,15 +37,22 @@ class SolverSettings:
         over-relaxation.
     warm_start : bool
         Start each step from the previous step's impulses of the same contacts.
+    skip_zero : bool
+        Visit contacts whose impulse stays zero less and less often; convergence
+        is still judged on a sweep over every contact.
+    check_interval : int
+        Evaluate the convergence norms every this many sweeps, >= 1.
     """
 
     tolerance: float = 1e-4
     max_iterations: int = 2000
     criterion: str = "quad"
     sweep_order: str = "gravity"
-    symmetric: bool = True
+    symmetric: bool = False
     relaxation: float = 1.0
     warm_start: bool = True
+    skip_zero: bool = False
+    check_interval: int = 1
 
     def __post_init__(self):
         check_range("tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True)
@@ -53,6 +60,7 @@ class SolverSettings:
         check_choice("criterion", self.criterion, tuple(CRITERIA))
         check_choice("sweep_order", self.sweep_order, SWEEP_ORDERS)
         check_range("relaxation", self.relaxation, low=0.0, high=2.0, low_open=True, high_open=True)
+        check_integer("check_interval", self.check_interval, low=1)
 
 
 @dataclass(frozen=True)
@@ -122,9 +130,10 @@ class GaussSeidel:
         self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
         _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
         iterations, converged = _nlgs.solve(
-            rows, pair, velocities, inverse_mass, self._order(contacts),
+            rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64),
             self.settings.symmetric, self.settings.tolerance, self.settings.max_iterations,
-            self._criterion, self.settings.relaxation, self._norms)
+            self._criterion, self.settings.relaxation, self.settings.skip_zero,
+            self.settings.check_interval, self._norms)
         return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged))
 
     def _warm_start(self, keys):
@@ -138,13 +147,15 @@ class GaussSeidel:
         impulses[found] = self.impulses[order[where[found]]]
         return impulses
 
-    def _order(self, contacts):
+    def in_sweep_order(self, contacts):
+        """The contacts rearranged in the order the sweeps visit them (so that
+        the sweep reads its rows sequentially)."""
         if self.settings.sweep_order == "detection":
-            return np.arange(contacts.n_contacts, dtype=np.int64)
+            return contacts
         height = contacts.points @ self._up
-        if self.settings.sweep_order == "gravity_up":
+        if self.settings.sweep_order == "gravity":
             height = -height
-        return np.argsort(-height, kind="stable").astype(np.int64)
+        return contacts.take(np.argsort(height, kind="stable"))
 
     def restore(self, keys, impulses):
         """Set the warm-start memory (from a checkpoint)."""

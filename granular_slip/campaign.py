@@ -1,0 +1,271 @@
+"""Parameter sweeps of chute runs: the letter's campaign and a quick preset.
+
+A campaign is a named list of configurations (:data:`PRESETS`), written as
+TOML files to ``data/configs/<preset>/`` and run resumably:
+
+* a run whose processed row (same ``run_id``) is already in
+  ``data/processed/<preset>/runs.csv`` is skipped;
+* a crashed or interrupted run restarts from its checkpoint
+  (``data/runs/<preset>/<name>.h5.checkpoint``);
+* runs execute in local processes (``jobs``) or on a Dask cluster
+  (``scheduler``, needs the ``campaign`` extra: dask.distributed);
+* after each run, its wall scalars are added to ``runs.csv`` and its profiles
+  written to ``profiles/<name>.npz`` (both atomically), so the processed
+  results can be committed as they arrive. Raw run files stay in
+  ``data/runs/`` (not committed).
+"""
+import csv
+import io
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
+from granular_slip.config import RunConfig, load_config
+from granular_slip.io.atomic import atomic_write
+
+#: Columns of runs.csv: the parameters of the run, then its results.
+PARAMETER_COLUMNS = ("name", "run_id", "shape", "elliptic_factor", "mu_pw", "mu_p", "angle_deg", "height",
+                     "length", "gravity", "density", "dt_scaled", "tolerance", "seed")
+RESULT_COLUMNS = ("n_bodies", "bed_height_over_d", *sorted(set(WALL_UNITS) - {"mu_pw"}), "settled_at_rest",
+                  "steps", "unconverged_steps", "iterations_mean", "wall_seconds",
+                  "wall_seconds_per_simulated_second")
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A campaign: its base parameters and the list of variations."""
+
+    description: str
+    base: dict
+    variations: tuple
+
+
+def _paper_variations():
+    mu_pw = (0.63, 0.65, 0.67, 0.7, 0.8, 0.9, 1.0, 1.03, 1.05, 1.07, 1.08)
+    runs = []
+    for shape, factor in (("elongated", 1.5), ("regular", 1.0)):
+        runs += [{"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}} for m in mu_pw]
+    for factor in (1.25, 2.0):
+        runs += [{"particles": {"shape": "elongated", "elliptic_factor": factor}, "base": {"friction": m}}
+                 for m in (0.7, 0.8, 0.9, 1.0)]
+    runs += [{"chute": {"angle_deg": a}} for a in (26.0, 27.0, 28.0, 30.0)]
+    runs += [{"chute": {"height": h}} for h in (40.0, 80.0, 100.0)]
+    runs += [{"chute": {"gravity": g}} for g in (19.62, 98.1)]
+    runs += [{"particles": {"density": rho}} for rho in (5000.0, 10000.0)]
+    return tuple(runs)
+
+
+def _quick_variations():
+    mu_pw = (0.65, 0.7, 0.8, 0.9, 1.05)
+    return tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
+                 for shape, factor in (("elongated", 1.5), ("regular", 1.0)) for m in mu_pw)
+
+
+PRESETS = {
+    "paper": Preset(
+        description="the letter's simulations: mu_pw, H, theta, g, rho_p and shape variations",
+        base={
+            "particles": {"shape": "elongated", "elliptic_factor": 1.5},
+            "base": {"friction": 0.8},
+            "chute": {"angle_deg": 29.0, "height": 30.0, "length": 40.0},
+            "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+            "run": {"duration": 4.0, "settle_duration": 0.5, "averaging_window": 2.0,
+                    "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
+        },
+        variations=_paper_variations(),
+    ),
+    "quick": Preset(
+        description="a small cell (H = 16 d, L = 10 d), short windows, five mu_pw per shape",
+        base={
+            "particles": {"shape": "elongated", "elliptic_factor": 1.5},
+            "base": {"friction": 0.8},
+            "chute": {"angle_deg": 29.0, "height": 16.0, "length": 10.0},
+            "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+            "run": {"duration": 1.6, "settle_duration": 0.3, "averaging_window": 0.6,
+                    "sampling_interval": 0.005, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
+        },
+        variations=_quick_variations(),
+    ),
+}
+
+
+def _merge(base, change):
+    merged = {section: dict(values) for section, values in base.items()}
+    for section, values in change.items():
+        merged.setdefault(section, {}).update(values)
+    return merged
+
+
+def run_name(config):
+    """A readable file name of a configuration."""
+    p, c = config.particles, config.chute
+    return (f"{p.shape}_ef{p.elliptic_factor:g}_mupw{config.base.friction:g}_th{c.angle_deg:g}_H{c.height:g}"
+            f"_g{c.gravity:g}_rho{p.density:g}")
+
+
+def preset_configs(preset):
+    """The configurations of a preset, by run name (dict of str to RunConfig)."""
+    spec = PRESETS[preset]
+    configs = {}
+    for change in spec.variations:
+        config = RunConfig.from_dict(_merge(spec.base, change))
+        configs[run_name(config)] = config
+    return configs
+
+
+def write_configs(preset, directory):
+    """Write the preset's TOML files into ``directory``; returns their paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, config in preset_configs(preset).items():
+        path = directory / f"{name}.toml"
+        with atomic_write(path) as temporary:
+            Path(temporary).write_text(f"# campaign '{preset}': {PRESETS[preset].description}\n" + config.to_toml())
+        paths.append(path)
+    return paths
+
+
+def processed_row(name, config, summary):
+    """One row of runs.csv from a configuration and its run summary."""
+    p, c = config.particles, config.chute
+    row = {"name": name, "run_id": config.run_id(), "shape": p.shape, "elliptic_factor": p.elliptic_factor,
+           "mu_pw": config.base.friction, "mu_p": p.friction, "angle_deg": c.angle_deg, "height": c.height,
+           "length": c.length, "gravity": c.gravity, "density": p.density,
+           "dt_scaled": config.dt() * math.sqrt(c.gravity / p.diameter), "tolerance": config.solver.tolerance,
+           "seed": config.run.seed}
+    row.update({column: summary[column] for column in RESULT_COLUMNS})
+    return row
+
+
+def read_rows(path):
+    """Rows of a runs.csv as dicts (numbers as float where possible); [] if absent."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    with path.open(newline="") as handle:
+        return [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+
+
+def _number(text):
+    try:
+        return float(text)
+    except ValueError:
+        return {"True": True, "False": False}.get(text, text)
+
+
+def write_rows(path, rows):
+    """Write rows atomically, sorted by name."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=(*PARAMETER_COLUMNS, *RESULT_COLUMNS), lineterminator="\n")
+    writer.writeheader()
+    for row in sorted(rows, key=lambda r: r["name"]):
+        writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+    with atomic_write(path) as temporary:
+        Path(temporary).write_text(buffer.getvalue())
+
+
+def write_profiles(path, arrays):
+    """A run's profiles (dict of name to array, see PROFILE_UNITS) as an .npz
+    with a ``units`` table."""
+    table = np.array([f"{name}={units}" for name, units in PROFILE_UNITS.items()])
+    with atomic_write(path) as temporary:
+        with open(temporary, "wb") as handle:
+            np.savez(handle, units=table, **arrays)
+
+
+def _run_one(config_toml, run_path):
+    """Worker: run one configuration to completion; returns its summary without
+    the live Profiles object (recomputed arrays instead)."""
+    summary = run_chute(RunConfig.from_toml(config_toml), run_path, resume=True, progress=False)
+    profiles = summary.pop("_profiles")
+    summary["_profile_arrays"] = {name: np.asarray(getattr(profiles, name)) for name in PROFILE_UNITS}
+    return summary
+
+
+def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=None):
+    """Run every pending configuration of ``preset``.
+
+    Parameters
+    ----------
+    preset : str
+        A key of :data:`PRESETS`.
+    root : path
+        The repository's ``data/`` directory.
+    jobs : int
+        Local worker processes (ignored with ``scheduler``).
+    scheduler : str, optional
+        Address of a dask.distributed scheduler.
+    progress : bool or None
+        Progress bar across runs; None: only on a terminal.
+    only : sequence of str, optional
+        Run names to restrict to.
+
+    Returns
+    -------
+    list of str
+        Names of the runs completed by this call.
+    """
+    root = Path(root)
+    config_dir = root / "configs" / preset
+    out_dir = root / "processed" / preset
+    run_dir = root / "runs" / preset
+    for directory in (out_dir / "profiles", run_dir):
+        directory.mkdir(parents=True, exist_ok=True)
+    write_configs(preset, config_dir)
+    configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
+    configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
+    rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
+    pending = {name: config for name, config in configs.items()
+               if not (name in rows and rows[name]["run_id"] == config.run_id())
+               and (only is None or name in only)}
+    show = sys.stderr.isatty() if progress is None else progress
+    done = []
+    bar = tqdm(total=len(pending), disable=not show, unit="run", mininterval=5.0)
+    with _executor(jobs, scheduler) as (submit, completed):
+        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5")): name
+                   for name, config in pending.items()}
+        for future in completed(futures):
+            name = futures[future]
+            summary = future.result()
+            rows[name] = processed_row(name, configs[name], summary)
+            write_rows(out_dir / "runs.csv", rows.values())
+            write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
+            done.append(name)
+            bar.update(1)
+            bar.set_postfix_str(name)
+    bar.close()
+    return done
+
+
+class _executor:
+    """Context manager giving ``(submit, as_completed)`` on local processes or Dask."""
+
+    def __init__(self, jobs, scheduler):
+        self.jobs, self.scheduler = jobs, scheduler
+
+    def __enter__(self):
+        if self.scheduler:
+            try:
+                from dask.distributed import Client, as_completed as dask_completed
+            except ImportError:
+                raise ValueError("scheduler given but dask.distributed is not installed: "
+                                 "pip install 'granular_slip[campaign]'") from None
+            self._client = Client(self.scheduler)
+            # pure=False: a resubmitted run is a new task, not a cached result
+            return (lambda fn, *args: self._client.submit(fn, *args, pure=False)), dask_completed
+        self._pool = ProcessPoolExecutor(max_workers=self.jobs)
+        return self._pool.submit, as_completed
+
+    def __exit__(self, *exc):
+        if self.scheduler:
+            self._client.close()
+        else:
+            self._pool.shutdown(wait=True, cancel_futures=exc[0] is not None)
+        return False
