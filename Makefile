@@ -13,8 +13,10 @@ $(INSTALLED): setup.py pyproject.toml
 	$(PY) -m pip install -q --no-build-isolation -e ".[test]"
 	touch $@
 
+# build beside, then rename into place: a running simulation keeps its loaded kernels intact
 $(BUILT): $(INSTALLED) $(SOURCES)
-	$(PY) setup.py -q build_ext --inplace
+	$(PY) setup.py -q build_ext -b build/lib-inplace
+	cd build/lib-inplace && find granular_slip -name '*.so' -exec sh -c 'cp "$$1" "../../$$1.new" && mv "../../$$1.new" "../../$$1"' _ {} \;
 	touch $@
 
 test: $(BUILT)

@@ -39,14 +39,31 @@ C_SWEEP = HERE.parent.parent / "shared" / "bench" / "nsgs_sweep_limit.c"
 ANGLE = 29.0
 LENGTH = {1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
 
+_CONVERGED = dict(tolerance=1e-4, max_iterations=20000)
 VARIANTS = {
-    "converged": SolverSettings(tolerance=1e-4, max_iterations=20000),
+    "converged": SolverSettings(**_CONVERGED),
     "capped_200": SolverSettings(tolerance=1e-4, max_iterations=200),
-    "no_warm_start": SolverSettings(tolerance=1e-4, max_iterations=20000, warm_start=False),
-    "detection_order": SolverSettings(tolerance=1e-4, max_iterations=20000, sweep_order="detection"),
-    "forward_only": SolverSettings(tolerance=1e-4, max_iterations=20000, symmetric=False),
-    "relaxation_0.8": SolverSettings(tolerance=1e-4, max_iterations=20000, relaxation=0.8),
+    "no_warm_start": SolverSettings(**_CONVERGED, warm_start=False),
+    "detection_order": SolverSettings(**_CONVERGED, sweep_order="detection"),
+    "bottom_up_order": SolverSettings(**_CONVERGED, sweep_order="gravity_up"),
+    "symmetric_sweeps": SolverSettings(**_CONVERGED, symmetric=True),
+    "over_relaxation_1.2": SolverSettings(**_CONVERGED, relaxation=1.2),
+    "skip_zero": SolverSettings(**_CONVERGED, skip_zero=True),
+    "check_every_10": SolverSettings(**_CONVERGED, check_interval=10),
+    "maxm_criterion": SolverSettings(**_CONVERGED, criterion="maxm"),
+    "skip_zero+check_10": SolverSettings(**_CONVERGED, skip_zero=True, check_interval=10),
+    "skip_zero+check_10+sor_1.2": SolverSettings(**_CONVERGED, skip_zero=True, check_interval=10, relaxation=1.2),
 }
+
+
+def persistent_bytes(sim):
+    """Bytes of every NumPy array the simulation, its detector and solver hold."""
+    total = 0
+    for owner in (sim, sim.detector, sim.solver, sim.scene):
+        for value in vars(owner).values():
+            if isinstance(value, np.ndarray):
+                total += value.nbytes
+    return total
 
 
 def chute_config(n_bodies):
@@ -62,18 +79,31 @@ def chute_config(n_bodies):
 
 
 def flowing_state(n_bodies, warmup):
-    """A deposited, tilted bed after ``warmup`` seconds of flow (cached)."""
+    """A deposited, tilted bed after ``warmup`` seconds of flow (cached).
+
+    Preparation only: the deposit and the first part of the flow use a loose
+    tolerance (1e-2, then 1e-3); the last 100 steps run at the measured
+    tolerance 1e-4 so that the warm-start impulses are converged ones.
+    """
     config = chute_config(n_bodies)
     path = CACHE / f"flowing_{n_bodies}_{warmup:g}.h5"
     sim = chute_simulation(config)
     if path.exists():
         sim.restore(load_checkpoint(path))
         return config, sim
-    # deposit, then tilt
-    while not (sim.time > 0.2 and at_rest(sim)) and sim.time < 1.0:
-        sim.run(200)
-    sim.set_gravity(tilted_gravity(ANGLE, config.chute.gravity))
-    sim.run(int(round(warmup / sim.dt)))
+    stages = [(SolverSettings(tolerance=1e-2, max_iterations=2000), None),
+              (SolverSettings(tolerance=1e-3, max_iterations=5000), int(round(warmup / sim.dt))),
+              (SolverSettings(tolerance=1e-4, max_iterations=20000), 100)]
+    for settings, n_steps in stages:
+        state = sim.checkpoint()
+        sim = chute_simulation(config, solver=settings)
+        sim.restore(state)
+        if n_steps is None:
+            while not (sim.time > 0.2 and at_rest(sim)) and sim.time < 1.0:
+                sim.run(200)
+            sim.set_gravity(tilted_gravity(ANGLE, config.chute.gravity))
+        else:
+            sim.run(n_steps)
     CACHE.mkdir(exist_ok=True)
     save_checkpoint(path, sim.checkpoint())
     return config, sim
@@ -105,6 +135,7 @@ def measure(config, checkpoint, settings, n_steps):
         "solver_ms_per_step": 1e3 * sim.timings["solver"] / n_steps,
         "detection_us_per_body": 1e6 * sim.timings["detection"] / n_steps / sim.n_bodies,
         "peak_traced_bytes_per_body": peak / sim.n_bodies,
+        "persistent_bytes_per_body": persistent_bytes(sim) / sim.n_bodies,
         "mean_vx_after": mean_vx,
     }
 
@@ -123,8 +154,8 @@ def run_c_reference(n_bodies, n_contacts, sweeps=300):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000])
-    parser.add_argument("--steps", type=int, default=200, help="measured steps per variant")
-    parser.add_argument("--warmup", type=float, default=0.2, help="seconds of flow before measuring")
+    parser.add_argument("--steps", type=int, default=30, help="measured steps per variant")
+    parser.add_argument("--warmup", type=float, default=0.1, help="seconds of flow before measuring")
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--json", action="store_true", help="print one JSON line")
     args = parser.parse_args(argv)
@@ -144,7 +175,8 @@ def main(argv=None):
                       f"conv {record['converged_fraction']:.2f} "
                       f"{record['contact_updates_per_s'] / 1e6:5.1f} M upd/s (C {record['c_sweep_updates_per_s'] / 1e6:5.1f}) "
                       f"det {record['detection_us_per_body']:.2f} us/body "
-                      f"mem {record['peak_traced_bytes_per_body']:.0f} B/body", flush=True)
+                      f"mem {record['persistent_bytes_per_body']:.0f} B/body held, "
+                      f"{record['peak_traced_bytes_per_body']:.0f} B/body peak per step", flush=True)
     if args.json:
         print(json.dumps(records))
 

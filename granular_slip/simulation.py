@@ -10,6 +10,7 @@ One step from t_i to t_i + dt:
 """
 import math
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,13 @@ from granular_slip.contact import ContactDetector
 from granular_slip.frame import Frame
 from granular_slip.solver import GaussSeidel, SolverSettings
 from granular_slip.validation import check_range, check_vector
+
+
+#: Documented range of the dimensionless time step dt sqrt(|g| / d_min): above
+#: it a grain falls more than ~1e-3 d per step under gravity alone and impacts
+#: sink by up to (1 - theta) dt |u_n| (measured in the extremes suite); below it
+#: the cost grows with no gain in accuracy.
+SCALED_DT_RANGE = (1e-4, 0.05)
 
 
 class SimulationError(RuntimeError):
@@ -90,6 +98,14 @@ class Simulation:
             alert_distance = 0.02 * float(np.min(compiled.diameters))
         self.alert_distance = check_range("alert_distance", alert_distance, low=0.0, low_open=True)
         self.n_bodies = compiled.masses.shape[0]
+        g = float(np.linalg.norm(compiled.gravity))
+        if g > 0:
+            scaled = scaled_time_step(self.dt, compiled.gravity, float(np.min(compiled.diameters)))
+            low, high = SCALED_DT_RANGE
+            if not low <= scaled <= high:
+                warnings.warn(f"dt sqrt(g/d_min) = {scaled:.3g} is outside the documented range [{low}, {high}]: "
+                              + ("impacts and missed contacts grow" if scaled > high else "the cost grows for no accuracy"),
+                              stacklevel=2)
         self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,
                                         compiled.wall_points, compiled.wall_normals,
                                         compiled.periodic_length)
@@ -193,8 +209,9 @@ class Simulation:
         begin = self._state.copy()
         self._check_state(begin[:n], self.step_count + 1)
         tic = time.perf_counter()
-        contacts = self.solver.in_sweep_order(self.detector.detect(self.positions, self.angles, self._alert()))
+        contacts = self.detector.detect(self.positions, self.angles, self._alert())
         toc = time.perf_counter()
+        contacts = self.solver.in_sweep_order(contacts)
         materials0 = self._side_materials[contacts.bodies[:, 0]]
         materials1 = self.scene.body_materials[contacts.bodies[:, 1]]
         friction = np.ascontiguousarray(self.scene.friction[materials0, materials1])

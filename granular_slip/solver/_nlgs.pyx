@@ -212,9 +212,10 @@ def solve(
     followed by a full one.
 
     The norms cost about a third of an update; ``check_interval`` > 1
-    evaluates them only on every check_interval-th sweep (and the sweep after
-    a skipping sweep met the tolerance), at the price of up to
-    check_interval - 1 extra sweeps.
+    evaluates them on each of the first check_interval sweeps (a step near
+    equilibrium stops at once), then only on every check_interval-th sweep
+    (and on the sweep after a skipping sweep met the tolerance), at the price
+    of up to check_interval - 1 extra sweeps.
     """
     cdef Py_ssize_t m = rows.shape[0], sweep = 0, s, k, i, j
     cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
@@ -224,7 +225,8 @@ def solve(
     cdef bint converged = False, full = True, checking
     with nogil:
         for sweep in range(max_iterations):
-            checking = (sweep + 1) % check_interval == 0 or (full and skip_zero) or sweep + 1 == max_iterations
+            checking = (sweep < check_interval or (sweep + 1) % check_interval == 0
+                        or (full and skip_zero) or sweep + 1 == max_iterations)
             sum_dvdv = 0.0
             sum_dvdvrr = 0.0
             max_dvdv = 0.0
