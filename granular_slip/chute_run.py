@@ -16,10 +16,12 @@ Sampling during the flow (times counted from the tilt):
 Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 (status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
 engine state; ``resume=True`` continues from it bit for bit. The checkpoint is
-removed when the run completes.
+removed when the run completes. Besides `collect_provenance`'s record, the run
+file's provenance holds ``status`` ("running" or "complete"), ``bed_height_m``,
+``settled_at_rest`` and the solver cost of the steps so far: ``steps``,
+``unconverged_steps``, ``iterations_mean``.
 """
 import math
-import os
 import sys
 import time
 from pathlib import Path

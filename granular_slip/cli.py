@@ -1,0 +1,236 @@
+"""The command line: ``granular-slip run | summary | vtk | profiles``.
+
+::
+
+    granular-slip run CONFIG.toml -o RUN.h5 [--resume] [--progress | --no-progress]
+    granular-slip summary RUN.h5 [--json]
+    granular-slip vtk RUN.h5 -o DIR [--png]
+    granular-slip profiles RUN.h5 -o FIGURE.png
+
+Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
+and the command needs a complete one, or when the simulation fails; 2 on bad
+input (unreadable or invalid configuration, missing, corrupt or foreign run
+file or checkpoint, bad arguments), reported as one line
+``granular-slip: error: <message>`` on stderr. Every output file is written
+atomically, so a failed command leaves none behind.
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from granular_slip import SimulationError, __version__
+from granular_slip.chute_run import ChuteRun, checkpoint_path
+from granular_slip.config import ConfigError, load_config
+from granular_slip.io.runfile import load_run
+from granular_slip.io.vtk import export_vtk, render_png
+from granular_slip.profile_figure import write_profiles_figure
+from granular_slip.report import format_report, json_ready, run_report
+
+PROG = "granular-slip"
+#: File name of the picture of the last frame written by ``vtk --png``.
+LAST_FRAME_PNG = "last.png"
+
+
+class CommandError(Exception):
+    """A failure reported as one line on stderr with the given exit code."""
+
+    def __init__(self, message, exit_code):
+        super().__init__(message)
+        self.exit_code = exit_code
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line, like every other error."""
+
+    def error(self, message):
+        raise CommandError(f"{message} (see {self.prog} --help)", 2)
+
+
+def _incomplete(run):
+    report = run_report(run)
+    return CommandError(
+        f"{run.path}: the run is incomplete (status {report['status']!r}, flow time "
+        f"{report['flow_time']:g} s of {report['duration']:g} s): resume it with "
+        f"'{PROG} run CONFIG -o {run.path} --resume'", 1)
+
+
+def _output_file(path):
+    """``path`` as a Path whose directory exists, else a CommandError."""
+    path = Path(path)
+    if path.is_dir():
+        raise CommandError(f"{path}: is a directory, expected a file name", 2)
+    if not path.parent.is_dir():
+        raise CommandError(f"{path}: directory {path.parent} does not exist", 2)
+    return path
+
+
+def run_config(config_path, output, *, resume, progress):
+    """Run a chute configuration file to completion and write its run file.
+
+    Parameters
+    ----------
+    config_path : str or os.PathLike
+        The TOML configuration.
+    output : str or os.PathLike
+        The run file; its checkpoint is ``<output>.checkpoint``.
+    resume : bool
+        Continue from the checkpoint, which must exist.
+    progress : bool or None
+        Show a progress bar; None shows it only on a terminal.
+
+    Returns
+    -------
+    granular_slip.io.runfile.Run
+        The run file just written.
+
+    Raises
+    ------
+    CommandError
+        On a missing output directory, or ``resume`` without a checkpoint.
+    granular_slip.config.ConfigError, granular_slip.io.checkpoint.CheckpointError, ValueError
+        On an invalid configuration or checkpoint.
+    """
+    config = load_config(config_path)
+    output = _output_file(output)
+    if resume and not checkpoint_path(output).exists():
+        raise CommandError(f"{checkpoint_path(output)}: no checkpoint to resume from; "
+                           "run without --resume to start over", 2)
+    try:
+        chute_run = ChuteRun(config, output, resume=resume)
+    except ConfigError as exc:  # a check of the whole run, after those of the sections
+        raise ConfigError(f"{config_path}: {exc}") from None
+    chute_run.execute(progress=progress)
+    return load_run(output)
+
+
+def export_run(run, directory, *, png):
+    """Export every snapshot of a run as VTK, and optionally a picture of the last one.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The ``.pvd`` collection, then the PNG if written.
+    """
+    directory = Path(directory)
+    written = [export_vtk(run.frames, directory)]
+    if png:
+        render_png(run.frames[-1], directory / LAST_FRAME_PNG)
+        written.append(directory / LAST_FRAME_PNG)
+    return written
+
+
+def _run(args):
+    run = run_config(args.config, args.output, resume=args.resume, progress=args.progress)
+    print(format_report(run_report(run)))
+    print(f"run file: {run.path}")
+
+
+def _summary(args):
+    run = load_run(args.run)
+    report = run_report(run)
+    if args.json:
+        print(json.dumps(json_ready(report), allow_nan=False))
+    elif run.wall is None:
+        raise _incomplete(run)
+    else:
+        print(format_report(report))
+
+
+def _vtk(args):
+    run = load_run(args.run)
+    for path in export_run(run, args.output, png=args.png):
+        print(f"wrote {path}")
+
+
+def _profiles(args):
+    run = load_run(args.run)
+    output = _output_file(args.output)
+    if run.profiles is None:
+        raise _incomplete(run)
+    write_profiles_figure(run, output)
+    print(f"wrote {output}")
+
+
+def build_parser():
+    """The argument parser of ``granular-slip``."""
+    parser = _Parser(prog=PROG, description="2D contact dynamics of polygons on an inclined chute.")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+
+    run = commands.add_parser("run", help="run a chute configuration, write its run file, print the summary")
+    run.add_argument("config", metavar="CONFIG", help="the TOML configuration")
+    run.add_argument("-o", "--output", required=True, metavar="RUN.h5", help="the run file to write")
+    run.add_argument("--resume", action="store_true", help="continue from RUN.h5.checkpoint")
+    run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                     help="show a progress bar (default: only on a terminal)")
+    run.set_defaults(handler=_run)
+
+    summary = commands.add_parser("summary", help="print the summary of a run file")
+    summary.add_argument("run", metavar="RUN.h5")
+    summary.add_argument("--json", action="store_true",
+                         help="print one JSON object (also for an incomplete run, with its status)")
+    summary.set_defaults(handler=_summary)
+
+    vtk = commands.add_parser("vtk", help="export the snapshots as VTK (.vtu + .pvd) for ParaView")
+    vtk.add_argument("run", metavar="RUN.h5")
+    vtk.add_argument("-o", "--output", required=True, metavar="DIR", help="directory, created if missing")
+    vtk.add_argument("--png", action="store_true", help=f"also write DIR/{LAST_FRAME_PNG}, the last frame")
+    vtk.set_defaults(handler=_vtk)
+
+    profiles = commands.add_parser("profiles", help="plot the profiles of a complete run file")
+    profiles.add_argument("run", metavar="RUN.h5")
+    profiles.add_argument("-o", "--output", required=True, metavar="FIGURE.png", help="the PNG to write")
+    profiles.set_defaults(handler=_profiles)
+    return parser
+
+
+def main(argv=None):
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments after the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help and --version
+        return exc.code
+    except CommandError as exc:
+        return _fail(str(exc), exc.exit_code)
+    return guarded(args.handler, args)
+
+
+def guarded(action, argument):
+    """Call ``action(argument)``, reporting its errors as one line on stderr.
+
+    Returns
+    -------
+    int
+        The exit code: 0, or that of the error (see the module docstring).
+    """
+    try:
+        action(argument)
+    except CommandError as exc:
+        return _fail(str(exc), exc.exit_code)
+    except ValueError as exc:  # ConfigError, RunFileError, CheckpointError and validation errors
+        return _fail(str(exc), 2)
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(f"{where}{exc.strerror or exc}", 2)
+    except SimulationError as exc:
+        return _fail(f"the simulation failed: {exc}", 1)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    return 0
+
+
+def _fail(message, exit_code):
+    print(f"{PROG}: error: {' '.join(message.split())}", file=sys.stderr)
+    return exit_code

@@ -1,0 +1,120 @@
+"""A chute run that crashed resumes from its checkpoint and ends bit for bit like an uninterrupted one."""
+import json
+
+import numpy as np
+import pytest
+from _chute_configs import write_config
+
+from granular_slip.chute_run import ChuteRun, checkpoint_path
+from granular_slip.cli import main
+from granular_slip.config import load_config
+from granular_slip.io.runfile import load_run
+
+#: Prime, so that checkpoints fall between samples (every 20 steps) and the
+#: checkpoint must carry the part of a sampling interval already stepped.
+CHECKPOINT_INTERVAL = 233
+#: A chute of 4 x 8 d_p (about 32 bodies): checkpoints fall in the deposit
+#: (about 1000 steps) and in the flow (about 500 steps).
+TINY = {
+    "chute": {"height": 4.0, "length": 8.0},
+    "run": {"settle_duration": 0.1, "duration": 0.05, "averaging_window": 0.02,
+            "checkpoint_interval": CHECKPOINT_INTERVAL},
+}
+FRAME_ARRAYS = ("positions", "angles", "velocities", "omegas", "contact_bodies", "contact_points",
+                "contact_normals", "contact_impulses", "contact_arms")
+
+
+class Crash(Exception):
+    """Stands for the process dying mid-run."""
+
+
+@pytest.fixture(scope="module")
+def config_file(tmp_path_factory):
+    return write_config(tmp_path_factory.mktemp("resume"), **TINY)
+
+
+@pytest.fixture(scope="module")
+def straight(config_file):
+    """The uninterrupted run."""
+    path = config_file.parent / "straight.h5"
+    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
+    return load_run(path)
+
+
+def crash(config_file, path, at_step):
+    """Run in-process until ``at_step`` steps are done, then die without cleaning up."""
+    chute_run = ChuteRun(load_config(config_file), path)
+    original = chute_run.sim.step
+
+    def step():
+        if chute_run.sim.step_count >= at_step:
+            raise Crash
+        return original()
+
+    chute_run.sim.step = step
+    with pytest.raises(Crash):
+        chute_run.execute(progress=False)
+
+
+def crash_step(straight, phase):
+    """A step a few dozen steps after the first checkpoint of the deposit, or the last of the flow
+    (which must not fall on a sample)."""
+    dt = straight.frames[0].dt
+    tilt_step = round(straight.frames[0].time / dt)
+    total = straight.provenance["steps"]
+    checkpoint = CHECKPOINT_INTERVAL if phase == "settle" else (total - 1) // CHECKPOINT_INTERVAL * CHECKPOINT_INTERVAL
+    assert (checkpoint < tilt_step) == (phase == "settle"), "the scenario needs a checkpoint in this phase"
+    sample_every = round(straight.config.run.sampling_interval / dt)
+    assert phase == "settle" or (checkpoint - tilt_step) % sample_every != 0
+    return checkpoint + 37
+
+
+def assert_same_run(resumed, straight):
+    for name, values in straight.series.items():
+        assert np.array_equal(resumed.series[name], values), name
+    assert len(resumed.frames) == len(straight.frames)
+    for index, (a, b) in enumerate(zip(resumed.frames, straight.frames)):
+        assert a.time == b.time
+        for name in FRAME_ARRAYS:
+            assert np.array_equal(getattr(a, name), getattr(b, name)), (index, name)
+    for name, value in straight.profiles.items():
+        assert np.array_equal(resumed.profiles[name], value, equal_nan=True), name
+    assert resumed.wall.keys() == straight.wall.keys()
+    for name, value in straight.wall.items():
+        assert np.array_equal(resumed.wall[name], value, equal_nan=True), name
+    for name in ("steps", "unconverged_steps", "iterations_mean", "bed_height_m", "status"):
+        assert resumed.provenance[name] == straight.provenance[name], name
+
+
+@pytest.mark.parametrize("phase", ["settle", "flow"])
+def test_resume_after_a_crash_is_bit_for_bit(config_file, straight, tmp_path, phase):
+    path = tmp_path / "run.h5"
+    crash(config_file, path, crash_step(straight, phase))
+    assert checkpoint_path(path).exists()
+    assert path.exists() == (phase == "flow")  # the run file is first written at a checkpoint of the flow
+    assert main(["run", str(config_file), "-o", str(path), "--resume", "--no-progress"]) == 0
+    assert not checkpoint_path(path).exists()
+    assert_same_run(load_run(path), straight)
+
+
+def test_crashed_run_is_reported_incomplete_and_resume_checks_the_config(config_file, straight, tmp_path, capsys):
+    path = tmp_path / "run.h5"
+    crash(config_file, path, crash_step(straight, "flow"))
+    capsys.readouterr()
+
+    assert main(["summary", str(path)]) == 1
+    error = capsys.readouterr().err.splitlines()
+    assert len(error) == 1 and "incomplete" in error[0] and "'running'" in error[0] and "--resume" in error[0]
+
+    assert main(["summary", str(path), "--json"]) == 0
+    partial = json.loads(capsys.readouterr().out)
+    assert partial["status"] == "running"
+    assert "v_slip" not in partial
+    assert 0 < partial["flow_time"] < partial["duration"]
+    assert partial["n_bodies"] == straight.frames[0].n_bodies
+
+    saved = checkpoint_path(path).read_bytes(), path.read_bytes()
+    other = write_config(tmp_path, "other.toml", chute=TINY["chute"], run={**TINY["run"], "seed": 1})
+    assert main(["run", str(other), "-o", str(path), "--resume"]) == 2
+    assert "another configuration" in capsys.readouterr().err
+    assert (checkpoint_path(path).read_bytes(), path.read_bytes()) == saved  # the refused resume touched nothing

@@ -1,0 +1,101 @@
+"""Bad input gives exit code 2, one line on stderr naming the key or file, no traceback, no output file."""
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+from _chute_configs import write_config
+
+from granular_slip.cli import main
+
+
+def assert_rejected(capsys, argv, *fragments, exit_code=2):
+    """``main(argv)`` fails with ``exit_code`` and one stderr line holding every fragment."""
+    assert main([str(arg) for arg in argv]) == exit_code
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith("granular-slip: error: ")
+    assert "Traceback" not in captured.err
+    for fragment in fragments:
+        assert str(fragment) in lines[0]
+    return lines[0]
+
+
+@pytest.fixture
+def foreign_h5(tmp_path):
+    """An HDF5 file that is not a run file."""
+    path = tmp_path / "foreign.h5"
+    with h5py.File(path, "w") as file:
+        file["data"] = np.arange(3.0)
+    return path
+
+
+@pytest.mark.parametrize(("sections", "fragments"), [
+    ({"base": {"friction": -1.0}}, ("base.friction = -1.0", "must be >= 0")),
+    ({"chute": {"slope": 3.0}}, ("unknown key chute.slope",)),
+    ({"run": {"averaging_window": 1.0}}, ("run.averaging_window", "run.duration")),
+    ({"run": {"averaging_window": 0.004}}, ("run.averaging_window", "at least 3 samples")),
+    ({"particles": {"shape": "round"}}, ("particles.shape = 'round'",)),
+])
+def test_run_rejects_a_bad_config(capsys, tmp_path, sections, fragments):
+    config = write_config(tmp_path, **sections)
+    output = tmp_path / "run.h5"
+    assert_rejected(capsys, ["run", config, "-o", output], str(config), *fragments)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chute.toml"]
+
+
+def test_run_rejects_a_missing_config(capsys, tmp_path):
+    assert_rejected(capsys, ["run", tmp_path / "absent.toml", "-o", tmp_path / "run.h5"],
+                    tmp_path / "absent.toml", "cannot read")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_run_rejects_a_missing_output_directory(capsys, tmp_path):
+    config = write_config(tmp_path)
+    assert_rejected(capsys, ["run", config, "-o", tmp_path / "nowhere" / "run.h5"], "nowhere", "does not exist")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chute.toml"]
+
+
+def test_resume_without_a_checkpoint_is_rejected(capsys, tmp_path):
+    config = write_config(tmp_path)
+    assert_rejected(capsys, ["run", config, "-o", tmp_path / "run.h5", "--resume"],
+                    tmp_path / "run.h5.checkpoint", "no checkpoint")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chute.toml"]
+
+
+@pytest.mark.parametrize("command", [["summary"], ["summary", "--json"], ["vtk", "-o", "out"],
+                                     ["profiles", "-o", "out.png"]])
+def test_commands_reject_a_foreign_run_file(capsys, tmp_path, foreign_h5, command):
+    argv = [command[0], foreign_h5, *[tmp_path / a if a.startswith("out") else a for a in command[1:]]]
+    assert_rejected(capsys, argv, foreign_h5, "not a granular_slip run file")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["foreign.h5"]
+
+
+@pytest.mark.parametrize("command", ["summary", "vtk", "profiles"])
+def test_commands_reject_a_missing_run_file(capsys, tmp_path, command):
+    argv = [command, tmp_path / "absent.h5"] + ([] if command == "summary" else ["-o", tmp_path / "out"])
+    assert_rejected(capsys, argv, tmp_path / "absent.h5", "no such run file")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_usage_errors_are_one_line(capsys):
+    assert_rejected(capsys, ["run"], "required", "CONFIG", "granular-slip run --help")
+    assert_rejected(capsys, ["fly"], "invalid choice: 'fly'")
+
+
+def test_the_installed_program_exits_with_2(tmp_path):
+    """The real process: exit status 2 and no traceback, via python -m granular_slip."""
+    result = subprocess.run([sys.executable, "-m", "granular_slip", "summary", str(tmp_path / "absent.h5")],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.splitlines() == [f"granular-slip: error: {tmp_path / 'absent.h5'}: no such run file"]
+    assert result.stdout == ""
+
+
+def test_version(capsys):
+    from granular_slip import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"granular-slip {__version__}"
