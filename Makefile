@@ -5,12 +5,12 @@ INSTALLED := $(VENV)/.installed
 BUILT := $(VENV)/.built
 SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 
-.PHONY: test test-all demo bench clean
+.PHONY: test demo bench figures report campaign campaign-quick hstop clean
 
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q -U "setuptools>=64" wheel "Cython>=3" "numpy>=2"
-	$(PY) -m pip install -q --no-build-isolation -e ".[test]"
+	$(PY) -m pip install -q --no-build-isolation -e ".[test,report]"
 	touch $@
 
 # build beside, then rename into place: a running simulation keeps its loaded kernels intact
@@ -27,6 +27,22 @@ demo: $(BUILT)
 
 bench: $(BUILT)
 	$(PY) bench/engine.py
+
+figures: $(BUILT)
+	$(PY) figures/make_all.py
+
+report: $(BUILT)
+	$(PY) paper/build.py
+
+# the simulations behind data/ (hours: resumable, rerun to continue)
+campaign: $(BUILT)
+	$(VENV)/bin/granular-slip campaign paper --jobs 2
+
+campaign-quick: $(BUILT)
+	$(VENV)/bin/granular-slip campaign quick --jobs 2
+
+hstop: $(BUILT)
+	$(VENV)/bin/granular-slip hstop 22 24 26 28 30 32 --jobs 2
 
 clean:
 	rm -rf build $(VENV)

@@ -81,13 +81,13 @@ PRESETS = {
         variations=_paper_variations(),
     ),
     "quick": Preset(
-        description="a small cell (H = 16 d, L = 10 d), short windows, five mu_pw per shape",
+        description="a small cell (H = 20 d, L = 10 d, theta = 30 deg), short windows, five mu_pw per shape",
         base={
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
-            "chute": {"angle_deg": 29.0, "height": 16.0, "length": 10.0},
+            "chute": {"angle_deg": 30.0, "height": 20.0, "length": 10.0},
             "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
-            "run": {"duration": 1.6, "settle_duration": 0.3, "averaging_window": 0.6,
+            "run": {"duration": 2.0, "settle_duration": 0.3, "averaging_window": 0.8,
                     "sampling_interval": 0.005, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },
         variations=_quick_variations(),

@@ -1,4 +1,4 @@
-"""The command line: ``granular-slip run | summary | vtk | profiles``.
+"""The command line: ``granular-slip run | summary | vtk | profiles | campaign | fit | hstop``.
 
 ::
 
@@ -6,6 +6,9 @@
     granular-slip summary RUN.h5 [--json]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
+    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR]
+    granular-slip fit [--preset NAME] [--data DIR] [--json]
+    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
 and the command needs a complete one, or when the simulation fails; 2 on bad
@@ -152,6 +155,40 @@ def _profiles(args):
     print(f"wrote {output}")
 
 
+def _campaign(args):
+    from granular_slip.campaign import run_campaign
+
+    done = run_campaign(args.preset, root=args.data, jobs=args.jobs, scheduler=args.scheduler,
+                        progress=args.progress)
+    print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
+
+
+def _fit(args):
+    from granular_slip.analysis.fit import fit_table
+
+    table = fit_table(args.data, args.preset)
+    if not table:
+        raise CommandError(f"no processed runs in {Path(args.data) / 'processed' / args.preset / 'runs.csv'}: "
+                           f"run 'granular-slip campaign {args.preset}' first", 2)
+    if args.json:
+        print(json.dumps(json_ready(table), allow_nan=False))
+        return
+    for group, entry in table.items():
+        if entry["A"] is None:
+            print(f"{group:18s} no fit ({entry['n_points']} steady, flowing runs; 3 needed)")
+        else:
+            print(f"{group:18s} A = {entry['A']:.3g} [{entry['A_ci'][0]:.3g}, {entry['A_ci'][1]:.3g}]  "
+                  f"B = {entry['B']:.3g} [{entry['B_ci'][0]:.3g}, {entry['B_ci'][1]:.3g}]  "
+                  f"({entry['n_points']} runs)")
+
+
+def _hstop(args):
+    from granular_slip.analysis.hstop import run_hstop_campaign
+
+    run_hstop_campaign(args.angles, root=args.data, jobs=args.jobs, progress=args.progress)
+    print(f"h_stop written to {Path(args.data) / 'processed' / 'hstop'}")
+
+
 def build_parser():
     """The argument parser of ``granular-slip``."""
     parser = _Parser(prog=PROG, description="2D contact dynamics of polygons on an inclined chute.")
@@ -182,6 +219,27 @@ def build_parser():
     profiles.add_argument("run", metavar="RUN.h5")
     profiles.add_argument("-o", "--output", required=True, metavar="FIGURE.png", help="the PNG to write")
     profiles.set_defaults(handler=_profiles)
+
+    campaign = commands.add_parser("campaign", help="run a preset's configurations (resumable)")
+    campaign.add_argument("preset", choices=("paper", "quick"))
+    campaign.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    campaign.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler instead")
+    campaign.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")
+    campaign.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
+    campaign.set_defaults(handler=_campaign)
+
+    fit = commands.add_parser("fit", help="fit v_slip/(gamma_dot d) = A (r/(1-r))^B to a campaign's runs")
+    fit.add_argument("--preset", default="paper", help="campaign whose processed runs to fit (default paper)")
+    fit.add_argument("--data", default="data", metavar="DIR")
+    fit.add_argument("--json", action="store_true", help="print one JSON object")
+    fit.set_defaults(handler=_fit)
+
+    hstop = commands.add_parser("hstop", help="bracket h_stop(theta) by bisection on the bed height")
+    hstop.add_argument("angles", nargs="+", type=float, metavar="ANGLE", help="chute angles [deg]")
+    hstop.add_argument("--jobs", type=int, default=1)
+    hstop.add_argument("--data", default="data", metavar="DIR")
+    hstop.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
+    hstop.set_defaults(handler=_hstop)
     return parser
 
 

@@ -51,8 +51,8 @@ class SolverSettings:
     symmetric: bool = False
     relaxation: float = 1.0
     warm_start: bool = True
-    skip_zero: bool = False
-    check_interval: int = 1
+    skip_zero: bool = True
+    check_interval: int = 10
 
     def __post_init__(self):
         check_range("tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True)

@@ -1,0 +1,74 @@
+"""Fig. 1 (bottom) of the letter: h_stop(theta) for elongated pentagons, mu_pw = 0.8, rho_p = 1000 kg/m^3.
+
+Reads data/processed/hstop/hstop.csv and trials.csv (granular_slip.analysis.hstop);
+writes figures/out/fig1_hstop.png and .pdf. Bars: the final bisection bracket,
+point at its midpoint; triangles: angles whose bracket stayed open (h_stop
+beyond the start interval); small symbols: every trial (dot flowed, cross
+stopped); line: the fitted law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
+Without h_stop data the script says so and writes nothing.
+"""
+import math
+import sys
+
+import numpy as np
+
+import common
+import paths
+from granular_slip.analysis.hstop import fit_hstop, hstop_height, read_hstop
+
+STEM = "fig1_hstop"
+
+
+def main():
+    points = read_hstop(paths.HSTOP)
+    if not points:
+        print(f"{STEM}: no h_stop data yet ({paths.HSTOP_CSV.relative_to(paths.ROOT)} is missing): run the h_stop "
+              "protocol (granular_slip.analysis.hstop.run_hstop_campaign) first; no figure written")
+        return 0
+    figure = common.new_figure()
+    axis = figure.subplots()
+    trials = [t for p in points for t in p.trials]
+    flowed = np.array([(t.angle_deg, t.height) for t in trials if t.flowing]).reshape(-1, 2)
+    stopped = np.array([(t.angle_deg, t.height) for t in trials if not t.flowing]).reshape(-1, 2)
+    axis.plot(*flowed.T, ".", color="0.65", markersize=2.5, label="trial: flowed")
+    axis.plot(*stopped.T, "x", color="0.65", markersize=2.5, markeredgewidth=0.6, label="trial: stopped")
+    bracketed = [p for p in points if p.bracketed]
+    if bracketed:
+        angles = np.array([p.angle_deg for p in bracketed])
+        mids = np.array([p.h_stop for p in bracketed])
+        spans = np.array([[p.h_stop - p.low for p in bracketed], [p.high - p.h_stop for p in bracketed]])
+        axis.errorbar(angles, mids, yerr=spans, fmt="o", color="black", capsize=2, label=r"$h_{stop}$ (bracket)")
+    for above, marker, label in ((True, "^", r"$h_{stop}$ above the start bracket"),
+                                 (False, "v", r"$h_{stop}$ below the start bracket")):
+        open_points = [p for p in points if not p.bracketed and math.isinf(p.high) == above]
+        if open_points:
+            axis.plot([p.angle_deg for p in open_points], [p.low if above else p.high for p in open_points],
+                      marker, color="black", mfc="none", linestyle="none", label=label)
+    note = _draw_fit(axis, bracketed)
+    axis.set_xlabel(r"$\theta$ [deg]")
+    axis.set_ylabel(r"$h_{stop} / d_p$")
+    axis.set_ylim(0, 1.1 * max(t.height for t in trials))
+    axis.legend(loc="upper right")
+    common.footer(figure, f"h_stop protocol: {len(points)} angles, {len(trials)} runs; {note}")
+    common.save(figure, STEM)
+    return 0
+
+
+def _draw_fit(axis, bracketed):
+    """Draw the fitted law through the bracketed points; returns a note on the fit."""
+    if len(bracketed) < 3:
+        return f"no fit ({len(bracketed)} bracketed angles, 3 needed)"
+    try:
+        fit = fit_hstop([p.angle_deg for p in bracketed], [p.h_stop for p in bracketed])
+    except ValueError as exc:
+        return f"no fit: {exc}"
+    lo = max(fit.theta1_deg + 1e-3, min(p.angle_deg for p in bracketed) - 1.0)
+    theta = np.linspace(lo, fit.theta2_deg, 200)
+    axis.plot(theta, hstop_height(theta, fit.theta1_deg, fit.theta2_deg, fit.length), "-", color="C0",
+              label=rf"fit: $\theta_1$={fit.theta1_deg:.1f}°, $\theta_2$={fit.theta2_deg:.1f}°, L={fit.length:.2g}")
+    return (rf"fit, 95 % intervals: θ1 [{fit.theta1_ci[0]:.1f}, {fit.theta1_ci[1]:.1f}]°, "
+            rf"θ2 [{fit.theta2_ci[0]:.1f}, {fit.theta2_ci[1]:.1f}]°, L [{fit.length_ci[0]:.2g}, {fit.length_ci[1]:.2g}]")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,95 @@
+"""Fig. 4 of the letter: the master curve v_slip / (gamma_dot_w d_p) against mu_w / mu_pw.
+
+Reads data/processed/<preset>/runs.csv; writes figures/out/fig4_master_curve.png
+and .pdf. Filled symbols: elongated pentagons (one symbol per elliptic factor),
+open: regular pentagons; hollow grey: runs left out of the fits (not steady,
+not flowing, or outside 0 < mu_w / mu_pw < 1), drawn where they can be. Solid
+lines: our fits A (r / (1 - r))^B (granular_slip.analysis.fit.fit_table, 95 %
+bootstrap intervals in the legend); dashed: the letter's A = 2.2, B = 0.42
+(elongated) and A = 4.23, B = 0.33 (regular). Lower panel: relative residuals
+of the fitted points.
+"""
+import math
+import sys
+
+import numpy as np
+
+import common
+import paths
+from granular_slip.analysis.fit import (LETTER_SLIP_LAWS, exclusion_reason, fit_table, select_rows, slip_law,
+                                        wall_ratio)
+
+STEM = "fig4_master_curve"
+COLOURS = {"elongated": "C0", "regular": "C3"}
+#: Symbols of the elongated elliptic factors, the preset's base factor first.
+ELONGATED_MARKERS = ("o", "s", "^", "D", "v")
+EXCLUDED_MARKERS = {"elongated": "D", "regular": "s"}
+
+
+def main():
+    rows = common.runs()
+    table = fit_table(paths.DATA, paths.preset())
+    figure = common.new_figure(height=3.9)
+    curve, residual = figure.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 1)})
+    ratio = np.linspace(0.005, 0.995, 400)
+    hidden = 0
+    for shape in ("elongated", "regular"):
+        colour = COLOURS[shape]
+        groups = _groups(table, shape)
+        for (key, entry), marker in zip(groups, ELONGATED_MARKERS if shape == "elongated" else ("o",)):
+            fitted = [row for row in select_rows(rows, shape=shape, elliptic_factor=entry["elliptic_factor"])
+                      if exclusion_reason(row) is None]
+            x = np.array([wall_ratio(row) for row in fitted])
+            y = np.array([row["slip_number"] for row in fitted])
+            face = colour if shape == "elongated" else "none"
+            name = shape if shape == "regular" else f"elongated ef {entry['elliptic_factor']:g}"
+            curve.plot(x, y, marker, color=colour, mfc=face, linestyle="none", label=f"{name} ({len(x)} runs)")
+            if entry["A"] is None:
+                continue
+            main_fit = key == shape
+            curve.plot(ratio, slip_law(ratio, entry["A"], entry["B"]), "-" if main_fit else ":", color=colour,
+                       linewidth=1.0 if main_fit else 0.7, label=_fit_label(entry) if main_fit else None)
+            fit = slip_law(x, entry["A"], entry["B"])
+            residual.plot(x, (y - fit) / fit, marker, color=colour, mfc=face, linestyle="none")
+        A, B = LETTER_SLIP_LAWS[shape]
+        curve.plot(ratio, slip_law(ratio, A, B), "--", color=colour, linewidth=0.8,
+                   label=f"letter: A={A:g} B={B:g}")
+        excluded = [row for row in select_rows(rows, shape=shape) if exclusion_reason(row) is not None]
+        x = np.array([wall_ratio(row) for row in excluded])
+        y = np.array([row["slip_number"] for row in excluded])
+        drawable = np.isfinite(x) & np.isfinite(y) & (y > 0)
+        hidden += int(np.count_nonzero(~drawable))
+        if excluded:
+            curve.plot(x[drawable], y[drawable], EXCLUDED_MARKERS[shape], label=f"{shape}, left out",
+                       **common.EXCLUDED_STYLE)
+    curve.set_yscale("log")
+    curve.set_xlim(0, 1)
+    curve.set_ylabel(r"$v_{slip} / (\dot\gamma_w d_p)$")
+    figure.legend(*curve.get_legend_handles_labels(), loc="outside upper center", ncol=2, fontsize=4.5)
+    residual.axhline(0.0, color="black", linewidth=0.5)
+    residual.set_xlabel(r"$\mu_w / \mu_{pw}$")
+    residual.set_ylabel("rel. residual")
+    what = "left out of fits: not steady, not flowing, or mu_w/mu_pw outside (0, 1)"
+    common.annotate(figure, rows, what + (f"; {hidden} left-out runs off the axes" if hidden else ""))
+    common.save(figure, STEM)
+    return 0
+
+
+def _groups(table, shape):
+    """The fit-table entries whose points are drawn for a shape: the main group first, then other factors."""
+    if shape == "regular":
+        return [("regular", table["regular"])] if "regular" in table else []
+    groups = [("elongated", table["elongated"])] if "elongated" in table else []
+    base = table["elongated"]["elliptic_factor"] if groups else math.nan
+    return groups + [(key, entry) for key, entry in table.items()
+                     if key.startswith("elongated_ef") and entry["elliptic_factor"] != base]
+
+
+def _fit_label(entry):
+    (a_low, a_high), (b_low, b_high) = entry["A_ci"], entry["B_ci"]
+    return (f"ours: A={entry['A']:.3g} [{a_low:.3g},{a_high:.3g}] "
+            f"B={entry['B']:.3g} [{b_low:.3g},{b_high:.3g}]")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,52 @@
+"""Every path of the figures and the report, in one place.
+
+The campaign preset is chosen by the environment variable
+``GRANULAR_SLIP_PRESET``; without it, "paper" when its results exist
+(``data/processed/paper/runs.csv``), else "quick".
+"""
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
+PROCESSED = DATA / "processed"
+FIGURES = ROOT / "figures"
+OUT = FIGURES / "out"
+MATPLOTLIBRC = FIGURES / "matplotlibrc"
+HSTOP = PROCESSED / "hstop"
+HSTOP_CSV = HSTOP / "hstop.csv"
+TRIALS_CSV = HSTOP / "trials.csv"
+PAPER = ROOT / "paper"
+GENERATED = PAPER / "_generated"
+VARIABLES_JSON = GENERATED / "variables.json"
+TABLE_MD = GENERATED / "table.md"
+#: The figure scripts, in the order of the letter.
+FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", "fig4_master_curve.py")
+
+
+def preset():
+    """The campaign preset the figures and the report show."""
+    chosen = os.environ.get("GRANULAR_SLIP_PRESET")
+    if chosen:
+        return chosen
+    return "paper" if (PROCESSED / "paper" / "runs.csv").exists() else "quick"
+
+
+def processed(name=None):
+    """``data/processed/<preset>``."""
+    return PROCESSED / (name or preset())
+
+
+def runs_csv(name=None):
+    """``data/processed/<preset>/runs.csv``."""
+    return processed(name) / "runs.csv"
+
+
+def profile_npz(run, name=None):
+    """``data/processed/<preset>/profiles/<run>.npz``."""
+    return processed(name) / "profiles" / f"{run}.npz"
+
+
+def figure_outputs(stem):
+    """The PNG and PDF files of one figure in ``figures/out/``."""
+    return OUT / f"{stem}.png", OUT / f"{stem}.pdf"

@@ -1,0 +1,355 @@
+"""The slip law of the letter: v_slip / (gamma_dot_w d) = A (r / (1 - r))^B, r = mu_w / mu_pw.
+
+Fitting. ``y = A x^B`` with ``x = r / (1 - r)`` is fitted by nonlinear least
+squares in linear space, ``min sum (y_i - A x_i^B)^2``, with
+`scipy.optimize.curve_fit` (Levenberg-Marquardt), started from the exact
+least-squares line through ``(log x, log y)``. With ``log_space=True`` that line
+is the answer: ``min sum (log y_i - log A - B log x_i)^2``, which weighs every
+point by its relative rather than its absolute error. The two agree on exact
+data; on noisy data the linear fit is pulled by the largest slip numbers (those
+near r = 1), the logarithmic one is not.
+
+Intervals. 95 % percentile bootstrap: ``n_bootstrap`` resamples of the points
+with replacement (a seeded `numpy.random.Generator`), each refitted the same
+way; the 2.5 and 97.5 percentiles of the refitted A and B. A resample with
+fewer than two distinct x cannot fix two parameters: it is discarded and drawn
+again (rare beyond a handful of points).
+
+Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
+enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
+and its point lies where the law is defined, 0 < r < 1 and slip number > 0;
+`partition_runs` says why each other run is left out, so figures can draw it.
+"""
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+from granular_slip.campaign import PRESETS, read_rows
+
+#: The letter's best fits, (A, B) by shape, quoted for comparison (not fitted here).
+LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
+#: Probability of the bootstrap intervals.
+CONFIDENCE = 0.95
+#: Draws of degenerate resamples allowed, as a multiple of n_bootstrap, before giving up.
+_MAX_DRAWS_FACTOR = 20
+
+
+def slip_law(ratio, A, B):
+    """The slip number A (r / (1 - r))^B of the letter.
+
+    Parameters
+    ----------
+    ratio : float or ndarray
+        r = mu_w / mu_pw, in (0, 1).
+    A, B : float
+        Prefactor and exponent.
+
+    Returns
+    -------
+    float or ndarray
+        v_slip / (gamma_dot_w d).
+
+    Examples
+    --------
+    >>> round(float(slip_law(0.5, 2.2, 0.42)), 12)
+    2.2
+    """
+    ratio = np.asarray(ratio, dtype=np.float64)
+    return A * (ratio / (1.0 - ratio)) ** B
+
+
+@dataclass(frozen=True, eq=False)
+class SlipLawFit:
+    """A fit of the slip law and its bootstrap intervals.
+
+    Attributes
+    ----------
+    A, B : float
+        Best-fit prefactor and exponent.
+    A_ci, B_ci : ndarray of shape (2,)
+        95 % percentile-bootstrap intervals (NaN when ``n_bootstrap`` = 0).
+    residuals : ndarray of shape (n_points,)
+        ``y - A x^B`` (linear space) or ``log y - log(A x^B)`` (``log_space``), in input order.
+    n_points : int
+        Number of points fitted.
+    n_bootstrap : int
+        Number of bootstrap refits behind the intervals.
+    method : str
+        One-line description of the estimator and the intervals.
+    """
+
+    A: float
+    B: float
+    A_ci: np.ndarray
+    B_ci: np.ndarray
+    residuals: np.ndarray
+    n_points: int
+    n_bootstrap: int
+    method: str
+
+    def predict(self, ratio):
+        """The fitted slip number at ``ratio`` (see `slip_law`)."""
+        return slip_law(ratio, self.A, self.B)
+
+
+def _validated(ratio, slip_number):
+    ratio = np.asarray(ratio, dtype=np.float64)
+    slip_number = np.asarray(slip_number, dtype=np.float64)
+    if ratio.ndim != 1 or slip_number.shape != ratio.shape:
+        raise ValueError(f"fit_slip_law: ratio and slip_number must be 1-D of one length, got shapes "
+                         f"{ratio.shape} and {slip_number.shape}")
+    if ratio.shape[0] < 3:
+        raise ValueError(f"fit_slip_law: at least 3 points are needed to fit A and B, got {ratio.shape[0]}")
+    bad = ~(np.isfinite(ratio) & (ratio > 0) & (ratio < 1))
+    if np.any(bad):
+        raise ValueError(f"fit_slip_law: ratio mu_w/mu_pw must be in (0, 1), got {ratio[bad][0]!r} "
+                         f"at index {int(np.flatnonzero(bad)[0])}")
+    bad = ~(np.isfinite(slip_number) & (slip_number > 0))
+    if np.any(bad):
+        raise ValueError(f"fit_slip_law: slip_number must be finite and > 0, got {slip_number[bad][0]!r} "
+                         f"at index {int(np.flatnonzero(bad)[0])}")
+    return ratio, slip_number
+
+
+def _log_line(x, y):
+    """(A, B) of the least-squares line log y = log A + B log x."""
+    B, log_A = np.polyfit(np.log(x), np.log(y), 1)
+    return float(math.exp(log_A)), float(B)
+
+
+def _power(x, A, B):
+    return A * x ** B
+
+
+def _estimate(x, y, log_space):
+    A, B = _log_line(x, y)
+    if log_space:
+        return A, B
+    (A, B), _ = curve_fit(_power, x, y, p0=(A, B), xtol=1e-12, ftol=1e-12, maxfev=10000)
+    return float(A), float(B)
+
+
+def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=False):
+    """Fit v_slip / (gamma_dot_w d) = A (r / (1 - r))^B (method in the module docstring).
+
+    Parameters
+    ----------
+    ratio : array_like of shape (n_points,)
+        r = mu_w / mu_pw, each in (0, 1).
+    slip_number : array_like of shape (n_points,)
+        v_slip / (gamma_dot_w d), each finite and > 0.
+    n_bootstrap : int
+        Bootstrap resamples for the intervals, >= 0 (0: no intervals, NaN).
+    seed : int
+        Seed of the resampling generator.
+    log_space : bool
+        Least squares on log y instead of y.
+
+    Returns
+    -------
+    SlipLawFit
+
+    Raises
+    ------
+    ValueError
+        Fewer than 3 points, r outside (0, 1), a slip number <= 0 or not
+        finite, arrays of different shapes, or n_bootstrap < 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = np.array([0.3, 0.5, 0.7, 0.9])
+    >>> fit = fit_slip_law(r, slip_law(r, 2.2, 0.42), n_bootstrap=0)
+    >>> round(fit.A, 8), round(fit.B, 8)
+    (2.2, 0.42)
+    """
+    x_ratio, y = _validated(ratio, slip_number)
+    if isinstance(n_bootstrap, bool) or int(n_bootstrap) != n_bootstrap or n_bootstrap < 0:
+        raise ValueError(f"fit_slip_law: n_bootstrap must be an integer >= 0, got {n_bootstrap!r}")
+    x = x_ratio / (1.0 - x_ratio)
+    A, B = _estimate(x, y, log_space)
+    model = _power(x, A, B)
+    residuals = np.log(y) - np.log(model) if log_space else y - model
+    samples = _bootstrap(x, y, log_space, int(n_bootstrap), np.random.default_rng(seed))
+    tails = 100 * np.array([(1 - CONFIDENCE) / 2, (1 + CONFIDENCE) / 2])
+    if samples.shape[0]:
+        A_ci, B_ci = np.percentile(samples[:, 0], tails), np.percentile(samples[:, 1], tails)
+    else:
+        A_ci = B_ci = np.full(2, np.nan)
+    space = "log y (closed-form line in log-log)" if log_space else "y (scipy curve_fit, Levenberg-Marquardt)"
+    method = (f"least squares on {space}; {CONFIDENCE:.0%} percentile bootstrap over "
+              f"{samples.shape[0]} resamples of the points (seed {seed})")
+    return SlipLawFit(A=A, B=B, A_ci=A_ci, B_ci=B_ci, residuals=residuals, n_points=int(x.shape[0]),
+                      n_bootstrap=int(samples.shape[0]), method=method)
+
+
+def _bootstrap(x, y, log_space, n_bootstrap, rng):
+    """(n_bootstrap, 2) refitted (A, B) of resamples with replacement."""
+    n = x.shape[0]
+    samples = []
+    draws = 0
+    while len(samples) < n_bootstrap:
+        draws += 1
+        if draws > _MAX_DRAWS_FACTOR * n_bootstrap:
+            raise ValueError(f"fit_slip_law: too many degenerate bootstrap resamples of {n} points "
+                             "(fewer than two distinct ratios)")
+        pick = rng.integers(0, n, n)
+        if np.unique(x[pick]).shape[0] < 2:
+            continue
+        samples.append(_estimate(x[pick], y[pick], log_space))
+    return np.array(samples, dtype=np.float64).reshape(-1, 2)
+
+
+def wall_ratio(row):
+    """mu_w / mu_pw of a runs.csv row (NaN if mu_pw <= 0)."""
+    return row["mu_w"] / row["mu_pw"] if row["mu_pw"] > 0 else math.nan
+
+
+def exclusion_reason(row, *, steady_only=True):
+    """Why a runs.csv row cannot enter a slip-law fit, or None if it can.
+
+    Parameters
+    ----------
+    row : dict
+        A row of runs.csv (:func:`granular_slip.campaign.read_rows`).
+    steady_only : bool
+        Leave out runs that are not steady or not flowing.
+
+    Returns
+    -------
+    str or None
+    """
+    if steady_only and row["steady"] is not True:
+        return "not steady"
+    if steady_only and row["flowing"] is not True:
+        return "not flowing"
+    ratio = wall_ratio(row)
+    if not (math.isfinite(ratio) and 0 < ratio < 1):
+        return "mu_w/mu_pw outside (0, 1)"
+    slip = row["slip_number"]
+    if not (isinstance(slip, float) and math.isfinite(slip) and slip > 0):
+        return "slip number not > 0"
+    return None
+
+
+def select_rows(rows, *, shape=None, elliptic_factor=None):
+    """The rows of one shape and elliptic factor (None: any)."""
+    return [row for row in rows
+            if (shape is None or row["shape"] == shape)
+            and (elliptic_factor is None or row["elliptic_factor"] == elliptic_factor)]
+
+
+def partition_runs(rows, *, shape=None, elliptic_factor=None, steady_only=True):
+    """Split rows into those a fit uses and those it leaves out.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of runs.csv.
+    shape : {"elongated", "regular"}, optional
+    elliptic_factor : float, optional
+    steady_only : bool
+        See `exclusion_reason`.
+
+    Returns
+    -------
+    fitted : list of dict
+        Rows of that shape and factor that enter the fit.
+    excluded : list of (dict, str)
+        The other rows of that shape and factor, each with the reason.
+    """
+    fitted, excluded = [], []
+    for row in select_rows(rows, shape=shape, elliptic_factor=elliptic_factor):
+        reason = exclusion_reason(row, steady_only=steady_only)
+        if reason is None:
+            fitted.append(row)
+        else:
+            excluded.append((row, reason))
+    return fitted, excluded
+
+
+def fit_runs(rows, *, shape=None, elliptic_factor=None, steady_only=True, n_bootstrap=2000, seed=0,
+             log_space=False):
+    """Fit the slip law to the eligible runs of one shape (see `partition_runs`).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of runs.csv.
+    shape : {"elongated", "regular"}, optional
+    elliptic_factor : float, optional
+    steady_only : bool
+    n_bootstrap, seed, log_space
+        As in `fit_slip_law`.
+
+    Returns
+    -------
+    SlipLawFit
+
+    Raises
+    ------
+    ValueError
+        Fewer than 3 eligible runs.
+    """
+    fitted, excluded = partition_runs(rows, shape=shape, elliptic_factor=elliptic_factor, steady_only=steady_only)
+    if len(fitted) < 3:
+        raise ValueError(f"fit_runs: {len(fitted)} eligible runs of shape={shape!r}, "
+                         f"elliptic_factor={elliptic_factor!r} ({len(excluded)} left out): at least 3 are needed")
+    return fit_slip_law([wall_ratio(row) for row in fitted], [row["slip_number"] for row in fitted],
+                        n_bootstrap=n_bootstrap, seed=seed, log_space=log_space)
+
+
+def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
+    fitted, excluded = partition_runs(rows, shape=shape, elliptic_factor=elliptic_factor)
+    entry = {"shape": shape, "elliptic_factor": elliptic_factor, "n_points": len(fitted),
+             "n_excluded": len(excluded), "A": None, "B": None, "A_ci": None, "B_ci": None, "method": None}
+    if len(fitted) >= 3:
+        fit = fit_runs(fitted, n_bootstrap=n_bootstrap, seed=seed)
+        entry.update(A=fit.A, B=fit.B, A_ci=[float(v) for v in fit.A_ci], B_ci=[float(v) for v in fit.B_ci],
+                     method=fit.method)
+    return entry
+
+
+def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
+    """Slip-law fits of a campaign's runs, by shape and by elliptic factor.
+
+    Parameters
+    ----------
+    data_dir : path
+        The repository's ``data/`` directory; reads ``processed/<preset>/runs.csv``.
+    preset : str
+        Campaign name; its base elliptic factor (:data:`granular_slip.campaign.PRESETS`)
+        is the one of the letter's "elongated" pentagons.
+    n_bootstrap, seed
+        As in `fit_slip_law`.
+
+    Returns
+    -------
+    dict of str to dict
+        ``"elongated"`` (the runs of the preset's base elliptic factor),
+        ``"regular"``, and ``"elongated_ef<f>"`` for every elongated factor present,
+        each with ``shape``, ``elliptic_factor``, ``n_points``, ``n_excluded``,
+        ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats) and ``method``; the
+        fit values are None with fewer than 3 eligible runs. A group without any
+        run is absent.
+
+    Raises
+    ------
+    ValueError
+        An unknown preset.
+    """
+    if preset not in PRESETS:
+        raise ValueError(f"fit_table: unknown preset {preset!r}: presets are {', '.join(PRESETS)}")
+    rows = read_rows(Path(data_dir) / "processed" / preset / "runs.csv")
+    base_factor = float(PRESETS[preset].base["particles"]["elliptic_factor"])
+    groups = [("elongated", "elongated", base_factor), ("regular", "regular", 1.0)]
+    factors = sorted({row["elliptic_factor"] for row in select_rows(rows, shape="elongated")})
+    groups += [(f"elongated_ef{factor:g}", "elongated", factor) for factor in factors]
+    entries = {}  # one fit per (shape, factor): "elongated" is also an "elongated_ef..." group
+    for _, shape, factor in groups:
+        if (shape, factor) not in entries and select_rows(rows, shape=shape, elliptic_factor=factor):
+            entries[shape, factor] = _entry(rows, shape, factor, n_bootstrap, seed)
+    return {key: dict(entries[shape, factor]) for key, shape, factor in groups if (shape, factor) in entries}

@@ -1,0 +1,571 @@
+"""The h_stop(theta) curve of the letter's Fig. 1: protocol, driver and fit.
+
+Protocol. For each inclination theta, the bed height H (in mean diameters d)
+separating beds that flow from beds that stay at rest is bracketed by
+bisection:
+
+1. the upper end of the start bracket (default 40 d) is tried first: if it does
+   not flow, h_stop(theta) > 40 d and the search ends (bracket [40 d, inf));
+2. then the lower end (default 4 d): if it flows, h_stop(theta) < 4 d and the
+   search ends (bracket [0, 4 d]);
+3. otherwise the midpoint of the bracket is tried and replaces the end with the
+   same outcome, until the bracket is narrower than ``resolution`` (2 d) or
+   ``max_bisections`` (5) midpoints were tried. From [4 d, 40 d] both rules
+   stop after 5 midpoints (width 1.125 d): 7 runs per angle.
+
+h_stop is the midpoint of the final bracket; an angle whose bracket stayed open
+has none (NaN) and is left out of the fit.
+
+A trial. The bed is built and deposited as in every chute run
+(:mod:`granular_slip.chute`: grains dropped normal to the base until at rest,
+then gravity tilted to theta), with the letter's parameters of Fig. 1 by
+default (:data:`HSTOP_BASE`: elongated pentagons, mu_pw = 0.8,
+rho_p = 1000 kg/m^3). After ``run.duration`` seconds of flow (the observation
+time) the bed *flows* when, over the final ``run.averaging_window``:
+
+* its mass-averaged velocity <v_x> exceeds ``0.01 sqrt(g d)``, the threshold
+  of ``flowing`` in :mod:`granular_slip.analysis.steady`; and
+* it is not decelerating: the least-squares slope a of v_x(t) over the window
+  of duration T satisfies ``-a T / <v_x> < 0.05``, the velocity-drift bound
+  of a steady run. A bed that accelerates (a > 0) flows.
+
+So a bed flows when it moves and is either steady or speeding up, and is
+stopped when it is at rest or on its way to rest. Two caveats, stated in the
+report: a bed that decelerates by less than 5 % per window is counted as
+flowing, and the bed starts from rest, so the threshold found is that of a
+deposited bed set in motion by the tilt (Pouliquen's h_stop is measured on a
+flow that stops; the two differ by the hysteresis between starting and
+stopping).
+
+The fit. ``tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L)``
+with h = h_stop / d (Pouliquen 1999) is fitted by least squares on tan theta
+(scipy ``curve_fit``), h taken as exact; the bracket widths are not propagated.
+"""
+import csv
+import io
+import math
+import sys
+import warnings
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import OptimizeWarning, curve_fit
+from scipy.stats import t as student_t
+from tqdm import tqdm
+
+from granular_slip.analysis.steady import VELOCITY_DRIFT
+from granular_slip.campaign import run_name
+from granular_slip.chute_run import ChuteRun
+from granular_slip.config import RunConfig
+from granular_slip.io.atomic import atomic_write
+from granular_slip.io.runfile import RunFileError, load_run
+
+#: Start bracket of the bisection on H / d, the bracket width and midpoint count that stop it.
+LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 40.0, 2.0, 5
+#: A bed flows when <v_x> exceeds this fraction of sqrt(g d) ...
+FLOW_VELOCITY = 0.01
+#: ... and its relative velocity loss over the window, -a T / <v_x>, is below this.
+DECELERATION = VELOCITY_DRIFT
+#: Probability of the intervals of the h_stop fit.
+CONFIDENCE = 0.95
+#: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial).
+HSTOP_BASE = {
+    "particles": {"shape": "elongated", "elliptic_factor": 1.5, "density": 1000.0},
+    "base": {"friction": 0.8},
+    "chute": {"length": 20.0},
+    "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+    "run": {"duration": 2.0, "settle_duration": 0.5, "averaging_window": 0.5, "sampling_interval": 0.01,
+            "snapshot_interval": 0.5, "checkpoint_interval": 2000},
+}
+HSTOP_COLUMNS = ("angle_deg", "h_stop_low", "h_stop_high", "h_stop")
+TRIAL_COLUMNS = ("angle_deg", "height", "flowing", "mean_velocity")
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One bed tried: inclination [deg], height H / d, verdict and <v_x> over the window [m/s]."""
+
+    angle_deg: float
+    height: float
+    flowing: bool
+    mean_velocity: float
+
+
+@dataclass(frozen=True)
+class HStopPoint:
+    """The bisection's outcome at one inclination.
+
+    Attributes
+    ----------
+    angle_deg : float
+    low, high : float
+        Final bracket of h_stop / d: the highest bed found stopped (0 if none)
+        and the lowest found flowing (inf if none).
+    trials : tuple of Trial
+        In the order tried.
+    """
+
+    angle_deg: float
+    low: float
+    high: float
+    trials: tuple = field(default=())
+
+    @property
+    def bracketed(self):
+        """bool: Both ends of the bracket were observed."""
+        return self.low > 0 and math.isfinite(self.high)
+
+    @property
+    def h_stop(self):
+        """float: Midpoint of the bracket, NaN when it is open."""
+        return 0.5 * (self.low + self.high) if self.bracketed else math.nan
+
+
+class Bisection:
+    """The search at one inclination, one trial at a time (protocol in the module docstring).
+
+    Parameters
+    ----------
+    angle_deg : float
+    low, high : float
+        Start bracket of H / d, 0 < low < high.
+    resolution : float
+        Stop when the bracket is narrower, > 0.
+    max_bisections : int
+        Stop after this many midpoints, >= 0.
+    """
+
+    def __init__(self, angle_deg, *, low=LOW, high=HIGH, resolution=RESOLUTION, max_bisections=MAX_BISECTIONS):
+        if not (0 < low < high and math.isfinite(high)):
+            raise ValueError(f"Bisection: need 0 < low < high (diameters), got low={low!r}, high={high!r}")
+        if not resolution > 0:
+            raise ValueError(f"Bisection: resolution must be > 0 (diameters), got {resolution!r}")
+        if int(max_bisections) != max_bisections or max_bisections < 0:
+            raise ValueError(f"Bisection: max_bisections must be an integer >= 0, got {max_bisections!r}")
+        self.angle_deg = float(angle_deg)
+        self._start = (float(low), float(high))
+        self._resolution = float(resolution)
+        self._max_bisections = int(max_bisections)
+        self._low, self._high = 0.0, math.inf
+        self._trials = []
+        self._open = False
+
+    def next_height(self):
+        """The next H / d to try, or None when the search is over."""
+        n = len(self._trials)
+        if n == 0:
+            return self._start[1]
+        if n == 1:
+            return None if self._open else self._start[0]
+        if self._open or self._high - self._low < self._resolution or n - 2 >= self._max_bisections:
+            return None
+        return 0.5 * (self._low + self._high)
+
+    def record(self, trial):
+        """Take the outcome of the height returned by :meth:`next_height`."""
+        expected = self.next_height()
+        if expected is None or trial.height != expected or trial.angle_deg != self.angle_deg:
+            raise ValueError(f"Bisection.record: expected a trial at angle {self.angle_deg!r}, height {expected!r}; "
+                             f"got angle {trial.angle_deg!r}, height {trial.height!r}")
+        first = not self._trials
+        self._trials.append(trial)
+        if trial.flowing:
+            self._high = trial.height
+        else:
+            self._low = trial.height
+        # the high end stopped, or the low end flowed: h_stop is outside the start bracket
+        self._open = (first and not trial.flowing) or (len(self._trials) == 2 and trial.flowing)
+
+    def result(self):
+        """The HStopPoint (call when :meth:`next_height` is None)."""
+        if self.next_height() is not None:
+            raise RuntimeError("Bisection.result: the search is not over")
+        return HStopPoint(self.angle_deg, self._low, self._high, tuple(self._trials))
+
+
+def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESOLUTION,
+                  max_bisections=MAX_BISECTIONS):
+    """Bracket h_stop at each inclination by bisection on H.
+
+    Parameters
+    ----------
+    angles_deg : sequence of float
+        Inclinations [degrees].
+    is_flowing : callable
+        ``is_flowing(angle_deg, height_over_d) -> (bool, mean_velocity)``, e.g.
+        :func:`run_hstop_point`.
+    low, high, resolution, max_bisections
+        As in :class:`Bisection`.
+
+    Returns
+    -------
+    list of HStopPoint
+        One per angle, in the order given.
+    """
+    points = []
+    for angle in angles_deg:
+        search = Bisection(angle, low=low, high=high, resolution=resolution, max_bisections=max_bisections)
+        while (height := search.next_height()) is not None:
+            flows, velocity = is_flowing(angle, height)
+            search.record(Trial(float(angle), height, bool(flows), float(velocity)))
+        points.append(search.result())
+    return points
+
+
+def flow_verdict(time, mean_velocity, *, window, velocity_scale):
+    """Does a bed flow, judged on the final window of its velocity series?
+
+    Parameters
+    ----------
+    time, mean_velocity : ndarray of shape (n_samples,)
+        Samples of the flow [s] and the mass-averaged v_x [m/s].
+    window : float
+        Final part of the series judged [s], > 0, holding >= 3 samples.
+    velocity_scale : float
+        sqrt(g d) [m/s].
+
+    Returns
+    -------
+    flows : bool
+        <v_x> > FLOW_VELOCITY sqrt(g d) and -a T / <v_x> < DECELERATION.
+    mean_velocity : float
+        <v_x> over the window [m/s].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> flows, velocity = flow_verdict(t, 0.1 + 0 * t, window=0.5, velocity_scale=0.1)
+    >>> flows, round(velocity, 12)
+    (True, 0.1)
+    >>> flow_verdict(t, 0.1 * (1 - t), window=0.5, velocity_scale=0.1)[0]
+    False
+    """
+    time, velocity = np.asarray(time, dtype=np.float64), np.asarray(mean_velocity, dtype=np.float64)
+    last = time >= time[-1] - window * (1 + 1e-9)
+    if np.count_nonzero(last) < 3:
+        raise ValueError(f"flow_verdict: the window of {window} s holds fewer than 3 samples")
+    t, v = time[last], velocity[last]
+    mean = float(np.mean(v))
+    slope = float(np.polyfit(t, v, 1)[0])
+    moving = mean > FLOW_VELOCITY * velocity_scale
+    flows = moving and -slope * (t[-1] - t[0]) / mean < DECELERATION
+    return bool(flows), mean
+
+
+def make_hstop_config(angle_deg, height_over_d, base_config=None):
+    """The configuration of one trial.
+
+    Parameters
+    ----------
+    angle_deg : float
+        Inclination [degrees].
+    height_over_d : float
+        Bed height H / d.
+    base_config : RunConfig, optional
+        Everything else; default :data:`HSTOP_BASE`.
+
+    Returns
+    -------
+    RunConfig
+    """
+    base = _base(base_config)
+    return replace(base, chute=replace(base.chute, angle_deg=float(angle_deg), height=float(height_over_d)))
+
+
+def _base(base_config):
+    return RunConfig.from_dict(HSTOP_BASE) if base_config is None else base_config
+
+
+def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, progress=False):
+    """Run one trial (or reuse its complete run file) and judge whether the bed flows.
+
+    The run file is ``run_dir/<name>.h5`` (:func:`granular_slip.campaign.run_name`);
+    a complete file of the same run_id is reused, an interrupted one resumed
+    from its checkpoint.
+
+    Parameters
+    ----------
+    angle_deg, height_over_d : float
+    run_dir : path
+    base_config : RunConfig, optional
+        See :func:`make_hstop_config`.
+    progress : bool or None
+        Progress bar of the run.
+
+    Returns
+    -------
+    (bool, float)
+        The verdict of :func:`flow_verdict` and <v_x> [m/s].
+    """
+    config = make_hstop_config(angle_deg, height_over_d, base_config)
+    path = Path(run_dir) / f"{run_name(config)}.h5"
+    series = _complete_series(path, config.run_id())
+    if series is None:
+        run = ChuteRun(config, path, resume=True)
+        run.execute(progress=progress)
+        series = {name: np.asarray(values) for name, values in run.series.items()}
+    scale = math.sqrt(config.chute.gravity * config.particles.diameter)
+    return flow_verdict(series["time"], series["mean_velocity"], window=config.run.averaging_window,
+                        velocity_scale=scale)
+
+
+def _complete_series(path, run_id):
+    """The series of a complete run file of that run_id, else None."""
+    try:
+        run = load_run(path)
+    except RunFileError:
+        return None
+    if run.run_id != run_id or run.provenance.get("status") != "complete":
+        return None
+    return run.series
+
+
+def _measure_angle(angle_deg, base_toml, run_dir, protocol):
+    """Worker: the whole bisection at one angle with real runs."""
+    base = RunConfig.from_toml(base_toml)
+    return measure_hstop([angle_deg], lambda a, h: run_hstop_point(a, h, run_dir=run_dir, base_config=base),
+                         **protocol)[0]
+
+
+def run_hstop_campaign(angles_deg, *, root, base_config=None, jobs=1, progress=None, low=LOW, high=HIGH,
+                       resolution=RESOLUTION, max_bisections=MAX_BISECTIONS):
+    """Measure h_stop at several angles with chute runs, one process per angle.
+
+    Run files go to ``root/runs/hstop/``; after each angle, ``hstop.csv`` and
+    ``trials.csv`` in ``root/processed/hstop/`` are rewritten (atomically) with
+    every angle finished so far. Rerunning reuses complete run files, so an
+    interrupted campaign resumes.
+
+    Parameters
+    ----------
+    angles_deg : sequence of float
+    root : path
+        The repository's ``data/`` directory.
+    base_config : RunConfig, optional
+        See :func:`make_hstop_config`.
+    jobs : int
+        Worker processes.
+    progress : bool or None
+        Progress bar over angles; None: only on a terminal.
+    low, high, resolution, max_bisections
+        As in :class:`Bisection`.
+
+    Returns
+    -------
+    list of HStopPoint
+        In the order of ``angles_deg``.
+    """
+    root = Path(root)
+    run_dir, out_dir = root / "runs" / "hstop", root / "processed" / "hstop"
+    for directory in (run_dir, out_dir):
+        directory.mkdir(parents=True, exist_ok=True)
+    base = _base(base_config)
+    protocol = {"low": low, "high": high, "resolution": resolution, "max_bisections": max_bisections}
+    done = {}
+    show = sys.stderr.isatty() if progress is None else progress
+    with ProcessPoolExecutor(max_workers=jobs) as pool, tqdm(total=len(angles_deg), disable=not show,
+                                                           unit="angle") as bar:
+        futures = {pool.submit(_measure_angle, float(a), base.to_toml(), str(run_dir), protocol): a
+                   for a in angles_deg}
+        for future in as_completed(futures):
+            done[futures[future]] = future.result()
+            write_hstop(out_dir, [done[a] for a in angles_deg if a in done])
+            bar.update(1)
+    return [done[a] for a in angles_deg]
+
+
+def write_hstop(directory, points):
+    """Write ``hstop.csv`` (one row per angle) and ``trials.csv`` (one row per trial), atomically.
+
+    Parameters
+    ----------
+    directory : path
+        Usually ``data/processed/hstop``.
+    points : sequence of HStopPoint
+    """
+    directory = Path(directory)
+    _write_csv(directory / "hstop.csv", HSTOP_COLUMNS,
+               [(p.angle_deg, p.low, p.high, p.h_stop) for p in points])
+    _write_csv(directory / "trials.csv", TRIAL_COLUMNS,
+               [(t.angle_deg, t.height, t.flowing, t.mean_velocity) for p in points for t in p.trials])
+
+
+def _write_csv(path, columns, rows):
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows([[repr(v) if isinstance(v, float) else v for v in row] for row in rows])
+    with atomic_write(path) as temporary:
+        Path(temporary).write_text(buffer.getvalue())
+
+
+def read_hstop(directory):
+    """Read ``hstop.csv`` and ``trials.csv`` back.
+
+    Parameters
+    ----------
+    directory : path
+
+    Returns
+    -------
+    list of HStopPoint
+        With their trials, in file order; [] if ``hstop.csv`` is absent.
+    """
+    directory = Path(directory)
+    if not (directory / "hstop.csv").exists():
+        return []
+    with (directory / "hstop.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    trials = {}
+    if (directory / "trials.csv").exists():
+        with (directory / "trials.csv").open(newline="") as handle:
+            for row in csv.DictReader(handle):
+                trial = Trial(float(row["angle_deg"]), float(row["height"]), row["flowing"] == "True",
+                              float(row["mean_velocity"]))
+                trials.setdefault(trial.angle_deg, []).append(trial)
+    return [HStopPoint(float(row["angle_deg"]), float(row["h_stop_low"]), float(row["h_stop_high"]),
+                       tuple(trials.get(float(row["angle_deg"]), ()))) for row in rows]
+
+
+def hstop_law(h_over_d, theta1_deg, theta2_deg, length):
+    """tan theta of the h_stop law at h = h_stop / d (Pouliquen 1999).
+
+    Parameters
+    ----------
+    h_over_d : float or ndarray
+        h_stop / d, >= 0.
+    theta1_deg, theta2_deg : float
+        Angles where h_stop diverges and where it vanishes [degrees].
+    length : float
+        L, the decay length in diameters.
+
+    Returns
+    -------
+    float or ndarray
+        tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
+    """
+    tan1, tan2 = math.tan(math.radians(theta1_deg)), math.tan(math.radians(theta2_deg))
+    return tan1 + (tan2 - tan1) / (1.0 + np.asarray(h_over_d, dtype=np.float64) / length)
+
+
+def hstop_height(angle_deg, theta1_deg, theta2_deg, length):
+    """h_stop / d at inclination theta from the law (inverse of :func:`hstop_law`).
+
+    Returns
+    -------
+    float or ndarray
+        L (tan theta2 - tan theta) / (tan theta - tan theta1): inf at theta <= theta1,
+        0 at theta >= theta2.
+    """
+    tan = np.tan(np.radians(np.asarray(angle_deg, dtype=np.float64)))
+    tan1, tan2 = math.tan(math.radians(theta1_deg)), math.tan(math.radians(theta2_deg))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        height = length * (tan2 - tan) / (tan - tan1)
+    return np.where(tan <= tan1, np.inf, np.maximum(height, 0.0))
+
+
+@dataclass(frozen=True, eq=False)
+class HStopFit:
+    """The fitted h_stop law and its intervals.
+
+    Attributes
+    ----------
+    theta1_deg, theta2_deg : float
+        [degrees].
+    length : float
+        L [diameters].
+    theta1_ci, theta2_ci, length_ci : ndarray of shape (2,)
+        95 % intervals from the covariance of the fit (Student t with n - 3
+        degrees of freedom); NaN with 3 points.
+    residuals : ndarray of shape (n_points,)
+        tan theta - law, in input order.
+    n_points : int
+    method : str
+    """
+
+    theta1_deg: float
+    theta2_deg: float
+    length: float
+    theta1_ci: np.ndarray
+    theta2_ci: np.ndarray
+    length_ci: np.ndarray
+    residuals: np.ndarray
+    n_points: int
+    method: str
+
+
+def fit_hstop(angles_deg, h_stop_over_d):
+    """Fit tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
+
+    Least squares on tan theta with `scipy.optimize.curve_fit`, started from a
+    scan over L in which (tan theta1, tan theta2) enter linearly and are solved
+    exactly.
+
+    Parameters
+    ----------
+    angles_deg : array_like of shape (n_points,)
+        Inclinations [degrees], in (0, 90).
+    h_stop_over_d : array_like of shape (n_points,)
+        h_stop / d at those angles, finite and > 0.
+
+    Returns
+    -------
+    HStopFit
+
+    Raises
+    ------
+    ValueError
+        Fewer than 3 points, shapes that differ, angles outside (0, 90),
+        heights not finite and > 0, or points that do not determine the law
+        (the least squares does not converge).
+    """
+    angles = np.asarray(angles_deg, dtype=np.float64)
+    heights = np.asarray(h_stop_over_d, dtype=np.float64)
+    if angles.ndim != 1 or heights.shape != angles.shape:
+        raise ValueError(f"fit_hstop: angles and heights must be 1-D of one length, got shapes "
+                         f"{angles.shape} and {heights.shape}")
+    if angles.shape[0] < 3:
+        raise ValueError(f"fit_hstop: at least 3 points are needed to fit theta1, theta2, L, got {angles.shape[0]}")
+    if not np.all(np.isfinite(angles) & (angles > 0) & (angles < 90)):
+        raise ValueError(f"fit_hstop: angles must be in (0, 90) degrees, got {angles.tolist()}")
+    if not np.all(np.isfinite(heights) & (heights > 0)):
+        raise ValueError(f"fit_hstop: h_stop / d must be finite and > 0, got {heights.tolist()}")
+    tan = np.tan(np.radians(angles))
+    start = _scan(heights, tan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OptimizeWarning)  # 3 points: no degrees of freedom left, covariance inf
+        try:
+            params, covariance = curve_fit(hstop_law, heights, tan, p0=start, xtol=1e-12, ftol=1e-12,
+                                           maxfev=20000)
+        except RuntimeError as exc:
+            raise ValueError(f"fit_hstop: the least squares did not converge ({exc}); the points "
+                             f"{list(zip(angles.tolist(), heights.tolist()))} do not determine theta1, theta2, L") from None
+    dof = angles.shape[0] - 3
+    if dof > 0:
+        half = student_t.ppf(0.5 + CONFIDENCE / 2, dof) * np.sqrt(np.diag(covariance))
+        intervals = [np.array([p - h, p + h]) for p, h in zip(params, half)]
+    else:
+        intervals = [np.full(2, np.nan)] * 3
+    theta1, theta2, length = (float(p) for p in params)
+    return HStopFit(theta1_deg=theta1, theta2_deg=theta2, length=length, theta1_ci=intervals[0],
+                    theta2_ci=intervals[1], length_ci=intervals[2],
+                    residuals=tan - hstop_law(heights, theta1, theta2, length), n_points=int(angles.shape[0]),
+                    method=f"least squares on tan(theta) (scipy curve_fit); {CONFIDENCE:.0%} intervals from the "
+                           f"covariance, Student t with {dof} degrees of freedom")
+
+
+def _scan(heights, tan):
+    """Starting (theta1, theta2, L): best L on a log grid, the two tangents solved linearly for each."""
+    best = None
+    for length in np.geomspace(1e-2, 1e2, 161) * float(np.median(heights)):
+        weight = 1.0 / (1.0 + heights / length)
+        design = np.column_stack([1.0 - weight, weight])
+        (tan1, tan2), *_ = np.linalg.lstsq(design, tan, rcond=None)
+        misfit = float(np.sum((design @ (tan1, tan2) - tan) ** 2))
+        if best is None or misfit < best[0]:
+            best = (misfit, tan1, tan2, length)
+    _, tan1, tan2, length = best
+    return math.degrees(math.atan(tan1)), math.degrees(math.atan(tan2)), float(length)

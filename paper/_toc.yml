@@ -1,0 +1,6 @@
+format: jb-book
+root: intro
+chapters:
+  - file: method
+  - file: results
+  - file: comparison

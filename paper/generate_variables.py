@@ -1,0 +1,313 @@
+"""Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md.
+
+    python paper/generate_variables.py
+
+``variables.json`` maps names to the strings the book shows (MyST
+substitutions, ``{{ name }}``); its ``raw`` entry holds the same quantities as
+numbers. ``table.md`` is the table letter vs ours; ``fig1.md`` the h_stop
+figure, or a note when there is no h_stop data yet. The letter's own numbers
+are quoted once, in :data:`LETTER`, and in
+:data:`granular_slip.analysis.fit.LETTER_SLIP_LAWS`.
+"""
+import inspect
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "figures"))
+import paths  # noqa: E402  (figures/paths.py: the one module of paths)
+
+from granular_slip.analysis import steady as steady_state  # noqa: E402
+from granular_slip.analysis.fit import CONFIDENCE, LETTER_SLIP_LAWS, exclusion_reason, fit_table  # noqa: E402
+from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
+                                          MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
+from granular_slip.campaign import PRESETS, preset_configs, read_rows  # noqa: E402
+from granular_slip.config import RunConfig  # noqa: E402
+from granular_slip.io.atomic import atomic_write  # noqa: E402
+from granular_slip.sampling import WallSlip  # noqa: E402
+
+#: The letter's claims, as it states them (its slip-law fits are in LETTER_SLIP_LAWS).
+LETTER = {
+    "flow_excess": 0.50,        # "the real flow rate ... can be 50 % higher than expected from simple Coulomb sliding"
+    "rolling_ratio": 0.1,       # "v_slip,rolling < 0.1 v_slip,sliding"
+    "inertial_low": 5e-3,       # "I ... in the range 5e-3 - 1.5e-1 at the wall"
+    "inertial_high": 1.5e-1,
+    "n_simulations": 40,        # "More than 40 simulations were performed"
+    "max_particles": 5000,      # "filled with up to 5000 particles"
+    "solid_layer": 5,           # solid fraction "increases with y in a 5 d_p wide layer"
+    "height_low": 30,           # "flow depth (H/d_p ~ 30, 40, 80, 100)"
+    "height_high": 100,
+}
+#: Heights of the slab centres averaged for the stress ratios "near the wall", in diameters:
+#: the band of the wall shear rate (WallSlip's default).
+NEAR_WALL = inspect.signature(WallSlip).parameters["band"].default
+NOT_AVAILABLE = "n/a"
+#: Points needed by the fits of A, B and of theta1, theta2, L.
+MIN_FIT_POINTS = 3
+
+
+def number(value, digits=3):
+    """A number as the book prints it: ``digits`` significant digits, n/a for None or NaN."""
+    if value is None or not math.isfinite(value):
+        return NOT_AVAILABLE
+    if float(value).is_integer() and abs(value) < 1e6:
+        return str(int(value))
+    text = f"{value:.{digits}g}"
+    if "e" in text:  # 1.5e-05 -> 1.5e-5
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def interval(pair, digits=3):
+    """An interval as the book prints it, "[low, high]"."""
+    if pair is None:
+        return NOT_AVAILABLE
+    return f"[{number(pair[0], digits)}, {number(pair[1], digits)}]"
+
+
+def percent(value):
+    """A fraction as a percentage, "12 %"."""
+    return NOT_AVAILABLE if value is None or not math.isfinite(value) else f"{100 * value:.0f} %"
+
+
+def _steady(rows):
+    return [row for row in rows if row["steady"] is True and row["flowing"] is True]
+
+
+def _profile_band_means(rows, names):
+    """Per run, the mean of each named profile over the slabs whose centres lie in NEAR_WALL."""
+    means = {name: [] for name in names}
+    for row in rows:
+        path = paths.profile_npz(row["name"])
+        if not path.exists():
+            continue
+        d = row["bed_height"] / row["bed_height_over_d"]
+        with np.load(path) as data:
+            y = data["y"] / d
+            band = (y >= NEAR_WALL[0]) & (y <= NEAR_WALL[1])
+            for name in names:
+                values = data[name][band]
+                values = values[np.isfinite(values)]
+                if values.size:
+                    means[name].append(float(np.mean(values)))
+    return means
+
+
+def _fit_variables(table, shape):
+    """Strings of our fit of one shape, and a sentence comparing it with the letter's."""
+    letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+    entry = table.get(shape)
+    out = {f"letter_A_{shape}": number(letter_A), f"letter_B_{shape}": number(letter_B),
+           f"n_fit_{shape}": str(entry["n_points"]) if entry else "0",
+           f"n_excluded_{shape}": str(entry["n_excluded"]) if entry else "0"}
+    if entry is None or entry["A"] is None:
+        out.update({f"A_{shape}": NOT_AVAILABLE, f"B_{shape}": NOT_AVAILABLE, f"A_ci_{shape}": "",
+                    f"B_ci_{shape}": "",
+                    f"fit_{shape}": f"no fit ({out[f'n_fit_{shape}']} steady, flowing runs; {MIN_FIT_POINTS} needed)",
+                    f"verdict_{shape}": f"With {out[f'n_fit_{shape}']} steady, flowing runs of {shape} pentagons "
+                                        f"({MIN_FIT_POINTS} are needed) there is no fit to compare with the "
+                                        "letter's yet."})
+        return out
+    out.update({f"A_{shape}": number(entry["A"]), f"B_{shape}": number(entry["B"]),
+                f"A_ci_{shape}": interval(entry["A_ci"]), f"B_ci_{shape}": interval(entry["B_ci"])})
+    out[f"fit_{shape}"] = (f"A = {out[f'A_{shape}']} {out[f'A_ci_{shape}']}, "
+                           f"B = {out[f'B_{shape}']} {out[f'B_ci_{shape}']}")
+    inside = [name for name, value, (low, high) in (("A", letter_A, entry["A_ci"]), ("B", letter_B, entry["B_ci"]))
+              if low <= value <= high]
+    outside = [name for name in ("A", "B") if name not in inside]
+    level = percent(CONFIDENCE)
+    if not outside:
+        parts = [f"the letter's A and B lie inside our {level} intervals"]
+    elif not inside:
+        parts = [f"the letter's A and B lie outside our {level} intervals"]
+    else:
+        parts = [f"the letter's {inside[0]} lies inside our {level} interval", f"its {outside[0]} lies outside"]
+    out[f"verdict_{shape}"] = (f"For {shape} pentagons ({out[f'n_fit_{shape}']} runs), " + "; ".join(parts) + ".")
+    return out
+
+
+def _hstop_variables():
+    points = read_hstop(paths.HSTOP)
+    base = RunConfig.from_dict(HSTOP_BASE)
+    out = {"hstop_low": number(LOW), "hstop_high": number(HIGH), "hstop_resolution": number(RESOLUTION),
+           "hstop_max_bisections": str(MAX_BISECTIONS), "hstop_mu_pw": number(base.base.friction),
+           "hstop_density": number(base.particles.density), "hstop_length": number(base.chute.length),
+           "hstop_observe": number(base.run.duration), "hstop_window": number(base.run.averaging_window),
+           "hstop_n_angles": str(len(points)), "hstop_n_runs": str(sum(len(p.trials) for p in points)),
+           "hstop_n_bracketed": str(sum(p.bracketed for p in points))}
+    bracketed = [p for p in points if p.bracketed]
+    out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
+    if len(bracketed) >= MIN_FIT_POINTS:
+        try:
+            fit = fit_hstop([p.angle_deg for p in bracketed], [p.h_stop for p in bracketed])
+        except ValueError as exc:
+            out["hstop_fit"] = f"no fit ({exc})"
+        else:
+            out["hstop_fit"] = (f"θ₁ = {number(fit.theta1_deg)}° {interval(fit.theta1_ci)}, "
+                                f"θ₂ = {number(fit.theta2_deg)}° {interval(fit.theta2_ci)}, "
+                                f"L = {number(fit.length)} d {interval(fit.length_ci)}")
+    return out, bool(points)
+
+
+def _configuration_variables(preset):
+    """The parameters of the preset's base case and of the campaign."""
+    base = RunConfig.from_dict(PRESETS[preset].base)
+    p, c, s, r = base.particles, base.chute, base.solver, base.run
+    configs = preset_configs(preset).values()
+    return {
+        "preset": preset, "preset_description": PRESETS[preset].description,
+        "n_configurations": str(len(configs)),
+        "base_angle": number(c.angle_deg), "base_height": number(c.height), "base_length": number(c.length),
+        "base_mu_pw": number(base.base.friction), "base_density": number(p.density), "base_gravity": number(c.gravity),
+        "base_elliptic_factor": number(p.elliptic_factor), "n_vertices": str(p.n_vertices),
+        "polydispersity": percent(p.polydispersity), "mu_p": number(p.friction), "e_p": number(p.restitution),
+        "e_pw": number(base.base.restitution), "diameter_mm": number(p.diameter * 1e3),
+        "dt_scaled": number(s.dt_scaled), "theta_scheme": number(s.theta), "tolerance": number(s.tolerance),
+        "duration": number(r.duration), "averaging_window": number(r.averaging_window),
+        "sampling_interval": number(r.sampling_interval), "slab_width": number(r.slab_width),
+        "near_wall_low": number(NEAR_WALL[0]), "near_wall_high": number(NEAR_WALL[1]),
+        "mu_pw_values": ", ".join(sorted({number(cfg.base.friction) for cfg in configs}, key=float)),
+    }
+
+
+def _criteria_variables():
+    """The thresholds of the steady-state verdict, the flow criterion and the fits."""
+    return {"steady_velocity_drift": percent(steady_state.VELOCITY_DRIFT),
+            "steady_energy_drift": percent(steady_state.ENERGY_DRIFT),
+            "steady_momentum_balance": percent(steady_state.MOMENTUM_BALANCE),
+            "flow_velocity": number(FLOW_VELOCITY), "hstop_deceleration": percent(DECELERATION),
+            "confidence": percent(CONFIDENCE),
+            "n_bootstrap": str(inspect.signature(fit_table).parameters["n_bootstrap"].default)}
+
+
+def _claim_verdicts(rolling, raw, inertial):
+    """Sentences saying whether the rolling, flow-rate and regime claims hold in our runs."""
+    if not rolling:
+        return {"verdict_claims": "No steady, flowing run yet tests the rolling, flow-rate and regime claims."}
+    sentences = []
+    below = sum(value < LETTER["rolling_ratio"] for value in rolling)
+    sentences.append(f"v_rolling/v_sliding is below the letter's {number(LETTER['rolling_ratio'])} in {below} of "
+                     f"{len(rolling)} steady, flowing runs (at most {number(max(rolling), 2)})"
+                     + ("; rolling is not negligible here." if below < len(rolling) else ", as the letter finds."))
+    excess = [raw[f"flow_excess_{shape}"] for shape in ("elongated", "regular")
+              if raw[f"flow_excess_{shape}"] is not None]
+    if excess:
+        largest = max(excess)
+        relation = "reaches" if largest >= LETTER["flow_excess"] else "stays below"
+        sentences.append(f"The largest flow-rate excess over a Coulomb (no-slip) boundary, {percent(largest)}, "
+                         f"{relation} the letter's {percent(LETTER['flow_excess'])}.")
+    inside = sum(LETTER["inertial_low"] <= value <= LETTER["inertial_high"] for value in inertial)
+    sentences.append(f"The inertial number at the wall lies in the letter's range in {inside} of {len(inertial)} "
+                     "runs.")
+    return {"verdict_claims": " ".join(sentences)}
+
+
+def variables():
+    """Every variable of the book: (strings by name, raw numbers by name, has h_stop data)."""
+    preset = paths.preset()
+    rows = read_rows(paths.runs_csv())
+    steady = _steady(rows)
+    table = fit_table(paths.DATA, preset)
+    out = _configuration_variables(preset)
+    out.update(_criteria_variables())
+    out.update({f"letter_{k}": number(v) for k, v in LETTER.items() if k not in ("flow_excess",)})
+    out["letter_flow_excess"] = percent(LETTER["flow_excess"])
+    out.update({"n_runs": str(len(rows)), "n_steady": str(len(steady)),
+                "n_excluded": str(sum(exclusion_reason(row) is not None for row in rows)),
+                "max_bodies": str(int(max((row["n_bodies"] for row in rows), default=0)))})
+    raw = {"fits": table}
+    for shape in ("elongated", "regular"):
+        out.update(_fit_variables(table, shape))
+        chosen = [row for row in steady if row["shape"] == shape and row["flow_rate_no_slip"] > 0]
+        excess = max((row["flow_rate"] / row["flow_rate_no_slip"] - 1 for row in chosen), default=None)
+        out[f"flow_excess_{shape}"] = percent(excess)
+        raw[f"flow_excess_{shape}"] = excess
+    rolling = [abs(row["v_rolling"] / row["v_sliding"]) for row in steady if row["v_sliding"] != 0]
+    out["rolling_ratio_max"] = number(max(rolling, default=None), 2)
+    out["rolling_ratio_n_below"] = str(sum(value < LETTER["rolling_ratio"] for value in rolling))
+    out["rolling_ratio_n"] = str(len(rolling))
+    inertial = [row["inertial_number_wall"] for row in steady if math.isfinite(row["inertial_number_wall"])]
+    out["inertial_min"] = number(min(inertial, default=None), 2)
+    out["inertial_max"] = number(max(inertial, default=None), 2)
+    balance = [row["momentum_balance_error"] for row in steady]
+    out["momentum_balance_max"] = percent(max(balance, default=None))
+    band = _profile_band_means(steady, ("syy_over_sxx", "sxy_over_syx"))
+    for name, values in band.items():
+        out[f"{name}_median"] = number(float(np.median(values)) if values else None)
+        out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
+        raw[name] = values
+    out.update(_claim_verdicts(rolling, raw, inertial))
+    hours = sum(row["wall_seconds"] for row in rows) / 3600
+    out["wall_hours"] = number(hours, 2)
+    out["wall_minutes_per_run"] = number(60 * hours / len(rows) if rows else None, 2)
+    out["wall_seconds_per_simulated_second"] = number(
+        float(np.median([row["wall_seconds_per_simulated_second"] for row in rows])) if rows else None, 2)
+    hstop, has_hstop = _hstop_variables()
+    out.update(hstop)
+    raw.update({"n_runs": len(rows), "n_steady": len(steady), "wall_hours": hours})
+    return out, raw, has_hstop
+
+
+def table_markdown(v):
+    """The table letter vs ours, in MyST markdown."""
+    def fit(shape):
+        fitted = v[f"A_{shape}"] != NOT_AVAILABLE
+        return v[f"fit_{shape}"] + (f"; {v[f'n_fit_{shape}']} runs" if fitted else "")
+
+    rows = [
+        ("A, B, elongated pentagons", f"A = {v['letter_A_elongated']}, B = {v['letter_B_elongated']}",
+         fit("elongated")),
+        ("A, B, regular pentagons", f"A = {v['letter_A_regular']}, B = {v['letter_B_regular']}", fit("regular")),
+        ("flow rate over Coulomb sliding, max Q/Q<sub>no-slip</sub> − 1", f"up to {v['letter_flow_excess']}",
+         f"elongated {v['flow_excess_elongated']}, regular {v['flow_excess_regular']}"),
+        ("v<sub>rolling</sub> / v<sub>sliding</sub>", f"< {v['letter_rolling_ratio']}",
+         f"max {v['rolling_ratio_max']}; below {v['letter_rolling_ratio']} in {v['rolling_ratio_n_below']} "
+         f"of {v['rolling_ratio_n']} runs"),
+        ("inertial number I at the wall", f"{v['letter_inertial_low']} – {v['letter_inertial_high']}",
+         f"{v['inertial_min']} – {v['inertial_max']}"),
+        (f"σ<sub>yy</sub>/σ<sub>xx</sub>, y ∈ [{v['near_wall_low']}, {v['near_wall_high']}] d",
+         "rather strong deviation from 1", f"median {v['syy_over_sxx_median']}, runs {v['syy_over_sxx_range']}"),
+        (f"σ<sub>xy</sub>/σ<sub>yx</sub>, y ∈ [{v['near_wall_low']}, {v['near_wall_high']}] d",
+         "deviates only slightly from 1", f"median {v['sxy_over_syx_median']}, runs {v['sxy_over_syx_range']}"),
+        ("h<sub>stop</sub> law θ<sub>1</sub>, θ<sub>2</sub>, L", "curve shown, no fit given", v["hstop_fit"]),
+        ("simulations", f"more than {v['letter_n_simulations']}, up to {v['letter_max_particles']} particles",
+         f"{v['n_runs']} runs ({v['n_steady']} steady and flowing), up to {v['max_bodies']} particles"),
+        ("cost of the campaign", "not given",
+         f"{v['wall_hours']} wall hours, {v['wall_minutes_per_run']} min per run"),
+    ]
+    lines = [f"| quantity | letter | ours (preset '{v['preset']}') |", "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines) + "\n"
+
+
+def fig1_markdown(has_hstop, v):
+    """The h_stop figure, or the note that stands in for it."""
+    if not has_hstop:
+        return ("```{note}\nNo h_stop data yet: `data/processed/hstop/hstop.csv` is missing, so Fig. 1 is not drawn. "
+                "Run the protocol with `granular_slip.analysis.hstop.run_hstop_campaign` and rebuild.\n```\n")
+    return ("```{figure} ../figures/out/fig1_hstop.png\n:name: fig-hstop\n:width: 80%\n\n"
+            f"**Fig. 1.** Ours: h_stop(θ) from {v['hstop_n_runs']} runs at {v['hstop_n_angles']} inclinations; bars: final "
+            "bisection brackets; line: the fitted law.\n```\n")
+
+
+def _write(path, text):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(path) as temporary:
+        Path(temporary).write_text(text)
+    print(f"wrote {path}")
+
+
+def main():
+    strings, raw, has_hstop = variables()
+    _write(paths.VARIABLES_JSON, json.dumps({**strings, "raw": raw}, indent=1, sort_keys=True) + "\n")
+    _write(paths.TABLE_MD, table_markdown(strings))
+    _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,68 @@
+"""The report builds offline, and the numbers it shows are those of data/.
+
+Runs ``paper/build.py`` (variables, figures, jupyter-book) with the HTML in a
+temporary directory; ``paper/_generated/`` and ``figures/out/`` are rewritten
+in place, as ``make report`` does.
+"""
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec("jupyter_book") is None,
+    reason="jupyter-book is not installed: pip install 'jupyter-book<2' sphinx-mathjax-offline (the report extra)")
+
+
+def _text(path):
+    """The visible text of an HTML page, whitespace collapsed."""
+    from bs4 import BeautifulSoup  # a dependency of jupyter-book
+
+    return " ".join(BeautifulSoup(path.read_text(), "html.parser").get_text(" ").split())
+
+
+def test_report_builds_with_the_numbers_of_data(tmp_path):
+    result = subprocess.run([sys.executable, str(ROOT / "paper" / "build.py"), "--output", str(tmp_path)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    html = tmp_path / "_build" / "html"
+    variables = json.loads((ROOT / "paper" / "_generated" / "variables.json").read_text())
+
+    sys.path.insert(0, str(ROOT / "paper"))
+    try:
+        import generate_variables
+    finally:
+        sys.path.pop(0)
+    from granular_slip.analysis.fit import fit_table
+    from granular_slip.campaign import read_rows
+
+    paths = generate_variables.paths
+    table = fit_table(paths.DATA, paths.preset())
+    assert variables["preset"] == paths.preset()
+    assert variables["n_runs"] == str(len(read_rows(paths.runs_csv())))
+    pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison")}
+    for shape in ("elongated", "regular"):
+        entry = table.get(shape)
+        fitted = entry is not None and entry["A"] is not None
+        for name in ("A", "B"):
+            expected = generate_variables.number(entry[name]) if fitted else generate_variables.NOT_AVAILABLE
+            assert variables[f"{name}_{shape}"] == expected
+        if fitted:
+            assert variables[f"A_ci_{shape}"] == generate_variables.interval(entry["A_ci"])
+            assert f"A = {variables[f'A_{shape}']} {variables[f'A_ci_{shape}']}" in variables[f"fit_{shape}"]
+        assert variables[f"fit_{shape}"] in pages["results"]
+        assert variables[f"fit_{shape}"] in pages["comparison"]
+        assert variables[f"verdict_{shape}"] in pages["comparison"]
+    assert f"{variables['n_runs']} finished runs of {variables['n_configurations']} configured" in pages["intro"]
+    assert all("{{" not in text for text in pages.values())
+    # offline: MathJax comes with the book, no script is loaded from the network
+    assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()
+    for name in pages:
+        assert 'src="http' not in (html / f"{name}.html").read_text()
+    for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve"):
+        assert (html / "_images" / f"{figure}.png").exists()

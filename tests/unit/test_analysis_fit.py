@@ -1,0 +1,157 @@
+"""The slip-law fit: recovery of known (A, B), bootstrap intervals, run selection, bad input."""
+import doctest
+import math
+
+import numpy as np
+import pytest
+
+from granular_slip.analysis import fit as module_under_test
+from granular_slip.analysis.fit import (fit_runs, fit_slip_law, fit_table, partition_runs, slip_law)
+from granular_slip.campaign import PARAMETER_COLUMNS, RESULT_COLUMNS, write_rows
+
+A_TRUE, B_TRUE = 2.2, 0.42
+
+
+def _noisy(seed, n=40, noise=0.05):
+    rng = np.random.default_rng(seed)
+    ratio = rng.uniform(0.2, 0.9, n)
+    return ratio, slip_law(ratio, A_TRUE, B_TRUE) * (1 + noise * rng.standard_normal(n))
+
+
+@pytest.mark.parametrize("log_space", [False, True])
+def test_exact_data_recovered(log_space):
+    ratio = np.linspace(0.1, 0.95, 7)
+    fit = fit_slip_law(ratio, slip_law(ratio, A_TRUE, B_TRUE), n_bootstrap=50, log_space=log_space)
+    assert fit.A == pytest.approx(A_TRUE, abs=1e-8)
+    assert fit.B == pytest.approx(B_TRUE, abs=1e-8)
+    assert np.max(np.abs(fit.residuals)) < 1e-8
+    assert fit.n_points == 7
+    # every resample of exact points gives the same law back
+    np.testing.assert_allclose(fit.A_ci, A_TRUE, atol=1e-8)
+    np.testing.assert_allclose(fit.B_ci, B_TRUE, atol=1e-8)
+
+
+@pytest.mark.parametrize("log_space", [False, True])
+def test_bootstrap_interval_covers_truth_95_percent_of_the_time(log_space):
+    n_sets = 60
+    covered_A = covered_B = 0
+    for seed in range(n_sets):
+        ratio, slip = _noisy(seed)
+        fit = fit_slip_law(ratio, slip, n_bootstrap=200, seed=seed, log_space=log_space)
+        covered_A += fit.A_ci[0] < A_TRUE < fit.A_ci[1]
+        covered_B += fit.B_ci[0] < B_TRUE < fit.B_ci[1]
+        assert fit.A_ci[0] <= fit.A <= fit.A_ci[1] and fit.n_bootstrap == 200
+    # binomial(60, 0.95): below 50 covered has probability < 1e-3; a biased or too narrow interval fails
+    assert covered_A >= 50 and covered_B >= 50
+    # 5 % noise on 40 points: the intervals are informative, not the whole axis
+    assert fit.A_ci[1] - fit.A_ci[0] < 0.3 * A_TRUE
+    assert fit.B_ci[1] - fit.B_ci[0] < 0.3 * B_TRUE
+
+
+def test_linear_fit_minimises_linear_squares():
+    ratio, slip = _noisy(7, noise=0.2)
+    linear = fit_slip_law(ratio, slip, n_bootstrap=0)
+    logarithmic = fit_slip_law(ratio, slip, n_bootstrap=0, log_space=True)
+    assert (linear.A, linear.B) != pytest.approx((logarithmic.A, logarithmic.B), rel=1e-6)
+
+    def squares(A, B):
+        return float(np.sum((slip - slip_law(ratio, A, B)) ** 2))
+
+    best = squares(linear.A, linear.B)
+    assert best < squares(logarithmic.A, logarithmic.B)
+    for dA, dB in [(1e-3, 0), (-1e-3, 0), (0, 1e-3), (0, -1e-3)]:
+        assert best < squares(linear.A + dA, linear.B + dB)
+    np.testing.assert_allclose(linear.residuals, slip - linear.predict(ratio))
+    assert np.isnan(linear.A_ci).all() and linear.n_bootstrap == 0
+
+
+def test_bootstrap_is_seeded():
+    ratio, slip = _noisy(4)
+    first = fit_slip_law(ratio, slip, n_bootstrap=100, seed=11)
+    again = fit_slip_law(ratio, slip, n_bootstrap=100, seed=11)
+    other = fit_slip_law(ratio, slip, n_bootstrap=100, seed=12)
+    np.testing.assert_array_equal(first.A_ci, again.A_ci)
+    assert not np.array_equal(first.A_ci, other.A_ci)
+
+
+@pytest.mark.parametrize("ratio, slip, message", [
+    ([0.2, 0.5], [1.0, 2.0], "at least 3 points"),
+    ([0.2, 0.5, 1.0], [1.0, 2.0, 3.0], r"ratio mu_w/mu_pw must be in \(0, 1\)"),
+    ([0.0, 0.5, 0.7], [1.0, 2.0, 3.0], r"must be in \(0, 1\)"),
+    ([0.2, float("nan"), 0.7], [1.0, 2.0, 3.0], r"must be in \(0, 1\)"),
+    ([0.2, 0.5, 0.7], [1.0, 0.0, 3.0], "slip_number must be finite and > 0"),
+    ([0.2, 0.5, 0.7], [1.0, -2.0, 3.0], "slip_number must be finite and > 0"),
+    ([0.2, 0.5, 0.7], [1.0, 2.0, float("inf")], "slip_number must be finite and > 0"),
+    ([0.2, 0.5, 0.7], [1.0, 2.0], "1-D of one length"),
+])
+def test_bad_input_rejected(ratio, slip, message):
+    with pytest.raises(ValueError, match=message):
+        fit_slip_law(ratio, slip)
+
+
+def test_negative_bootstrap_rejected():
+    with pytest.raises(ValueError, match="n_bootstrap must be an integer >= 0"):
+        fit_slip_law([0.2, 0.5, 0.7], [1.0, 2.0, 3.0], n_bootstrap=-1)
+
+
+def _row(name, shape, factor, ratio, *, A, B, steady=True, flowing=True, mu_pw=0.8):
+    row = {column: 0.0 for column in (*PARAMETER_COLUMNS, *RESULT_COLUMNS)}
+    row.update(name=name, run_id=name, shape=shape, elliptic_factor=factor, mu_pw=mu_pw, mu_w=ratio * mu_pw,
+               slip_number=float(slip_law(ratio, A, B)) if 0 < ratio < 1 else 1.0, steady=steady, flowing=flowing,
+               settled_at_rest=True)
+    return row
+
+
+def _rows():
+    ratios = (0.3, 0.5, 0.6, 0.8, 0.9)
+    rows = [_row(f"e{k}", "elongated", 1.5, r, A=2.2, B=0.42) for k, r in enumerate(ratios)]
+    rows += [_row(f"f{k}", "elongated", 2.0, r, A=1.5, B=0.5) for k, r in enumerate(ratios)]
+    rows += [_row(f"r{k}", "regular", 1.0, r, A=4.23, B=0.33) for k, r in enumerate(ratios)]
+    rows += [_row("e-unsteady", "elongated", 1.5, 0.4, A=9.0, B=0.1, steady=False),
+             _row("e-jammed", "elongated", 1.5, 0.4, A=9.0, B=0.1, flowing=False),
+             _row("r-sliding", "regular", 1.0, 1.2, A=9.0, B=0.1)]
+    return rows
+
+
+def test_partition_names_every_left_out_run():
+    fitted, excluded = partition_runs(_rows(), shape="elongated", elliptic_factor=1.5)
+    assert len(fitted) == 5
+    assert {row["name"]: reason for row, reason in excluded} == {"e-unsteady": "not steady",
+                                                                  "e-jammed": "not flowing"}
+    fitted, excluded = partition_runs(_rows(), shape="regular")
+    assert [reason for _, reason in excluded] == ["mu_w/mu_pw outside (0, 1)"]
+    fitted, excluded = partition_runs(_rows(), shape="elongated", elliptic_factor=1.5, steady_only=False)
+    assert len(fitted) == 7 and not excluded
+
+
+def test_fit_runs_selects_shape_and_factor():
+    fit = fit_runs(_rows(), shape="elongated", elliptic_factor=2.0, n_bootstrap=20)
+    assert (fit.A, fit.B) == pytest.approx((1.5, 0.5), abs=1e-8)
+    fit = fit_runs(_rows(), shape="regular", n_bootstrap=20)
+    assert (fit.A, fit.B) == pytest.approx((4.23, 0.33), abs=1e-8)
+    with pytest.raises(ValueError, match="at least 3 are needed"):
+        fit_runs(_rows()[:2], shape="elongated")
+
+
+def test_fit_table_by_shape_and_factor(tmp_path):
+    rows = _rows() + [_row("g0", "elongated", 1.25, 0.5, A=1.0, B=1.0)]
+    directory = tmp_path / "processed" / "quick"
+    directory.mkdir(parents=True)
+    write_rows(directory / "runs.csv", rows)
+    table = fit_table(tmp_path, "quick", n_bootstrap=20)
+    assert set(table) == {"elongated", "regular", "elongated_ef1.25", "elongated_ef1.5", "elongated_ef2"}
+    assert (table["elongated"]["A"], table["elongated"]["B"]) == pytest.approx((2.2, 0.42), abs=1e-8)
+    assert table["elongated"] == table["elongated_ef1.5"]
+    assert table["elongated"]["n_points"] == 5 and table["elongated"]["n_excluded"] == 2
+    assert table["regular"]["B"] == pytest.approx(0.33, abs=1e-8)
+    assert table["elongated_ef2"]["A"] == pytest.approx(1.5, abs=1e-8)
+    assert table["elongated_ef1.25"]["A"] is None and table["elongated_ef1.25"]["n_points"] == 1
+    assert all(len(entry["A_ci"]) == 2 for entry in table.values() if entry["A"] is not None)
+    assert all(math.isfinite(v) for entry in table.values() if entry["A"] is not None for v in entry["B_ci"])
+    with pytest.raises(ValueError, match="unknown preset"):
+        fit_table(tmp_path, "nonsense")
+
+
+def test_docstring_examples_run():
+    result = doctest.testmod(module_under_test)
+    assert result.attempted > 0 and result.failed == 0

@@ -1,0 +1,146 @@
+"""The h_stop protocol: bisection against a known law, flow verdict, CSV round trip, fit."""
+import doctest
+import math
+
+import numpy as np
+import pytest
+
+from granular_slip.analysis import hstop as module_under_test
+from granular_slip.analysis.hstop import (HSTOP_BASE, Bisection, Trial, fit_hstop, flow_verdict, hstop_height,
+                                          hstop_law, make_hstop_config, measure_hstop, read_hstop, write_hstop)
+from granular_slip.config import RunConfig
+
+THETA1, THETA2, LENGTH = 21.0, 33.0, 6.0
+
+
+class FakeBed:
+    """A bed that flows exactly when H > h_stop(theta) of a known law; records the calls."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, angle_deg, height_over_d):
+        self.calls.append((angle_deg, height_over_d))
+        flows = height_over_d > hstop_height(angle_deg, THETA1, THETA2, LENGTH)
+        return bool(flows), 0.05 if flows else 0.0
+
+
+@pytest.mark.parametrize("angle", [23.0, 24.0, 25.0, 26.5, 28.0])
+def test_bisection_brackets_the_true_hstop(angle):
+    truth = float(hstop_height(angle, THETA1, THETA2, LENGTH))
+    assert 4 < truth < 40
+    bed = FakeBed()
+    (point,) = measure_hstop([angle], bed)
+    assert point.bracketed
+    assert point.low < truth <= point.high
+    assert point.high - point.low < 2.0
+    assert len(point.trials) == len(bed.calls) == 7  # both ends, then 5 midpoints of [4, 40]
+    assert bed.calls[:2] == [(angle, 40.0), (angle, 4.0)]
+    assert all(4.0 <= h <= 40.0 for _, h in bed.calls)
+    assert point.h_stop == pytest.approx(0.5 * (point.low + point.high))
+    assert [t.flowing for t in point.trials] == [h > truth for _, h in bed.calls]
+
+
+def test_bisection_stops_on_resolution_or_count():
+    (coarse,) = measure_hstop([26.0], FakeBed(), resolution=10.0)
+    assert coarse.high - coarse.low < 10.0 and len(coarse.trials) == 2 + 2  # 36 -> 18 -> 9
+    (short,) = measure_hstop([26.0], FakeBed(), max_bisections=1)
+    assert len(short.trials) == 3 and short.high - short.low == 18.0
+
+
+def test_open_brackets_outside_the_start_interval():
+    steep, gentle = measure_hstop([32.5, 21.5], FakeBed())
+    assert hstop_height(32.5, THETA1, THETA2, LENGTH) < 4 and hstop_height(21.5, THETA1, THETA2, LENGTH) > 40
+    assert (steep.low, steep.high) == (0.0, 4.0) and not steep.bracketed and math.isnan(steep.h_stop)
+    assert (gentle.low, gentle.high) == (40.0, math.inf) and len(gentle.trials) == 1
+    assert math.isnan(gentle.h_stop)
+
+
+def test_bisection_refuses_out_of_order_trials():
+    search = Bisection(25.0)
+    with pytest.raises(ValueError, match="expected a trial at angle 25.0, height 40.0"):
+        search.record(Trial(25.0, 4.0, False, 0.0))
+    with pytest.raises(RuntimeError, match="not over"):
+        search.result()
+    with pytest.raises(ValueError, match="0 < low < high"):
+        Bisection(25.0, low=10.0, high=5.0)
+
+
+def test_flow_verdict():
+    t = np.linspace(0.0, 2.0, 201)
+    scale = 0.1  # sqrt(g d) [m/s]
+    assert flow_verdict(t, np.full_like(t, 0.05), window=0.5, velocity_scale=scale) == (True, pytest.approx(0.05))
+    # too slow: below 0.01 sqrt(g d)
+    assert not flow_verdict(t, np.full_like(t, 0.0009), window=0.5, velocity_scale=scale)[0]
+    # accelerating flows; decelerating by 10 % over the window stops; by 2 % still flows
+    assert flow_verdict(t, 0.05 * (1 + t), window=0.5, velocity_scale=scale)[0]
+    assert not flow_verdict(t, 0.05 * (1 - 0.2 * (t - 1.5)), window=0.5, velocity_scale=scale)[0]
+    assert flow_verdict(t, 0.05 * (1 - 0.04 * (t - 1.5)), window=0.5, velocity_scale=scale)[0]
+    with pytest.raises(ValueError, match="fewer than 3 samples"):
+        flow_verdict(t, t, window=0.005, velocity_scale=scale)
+
+
+def test_make_hstop_config_has_the_letters_parameters():
+    config = make_hstop_config(27.0, 12.5)
+    assert (config.chute.angle_deg, config.chute.height) == (27.0, 12.5)
+    assert config.base.friction == 0.8 and config.particles.density == 1000.0
+    assert config.particles.shape == "elongated"
+    other = RunConfig.from_dict({**HSTOP_BASE, "base": {"friction": 0.5}})
+    assert make_hstop_config(27.0, 12.5, other).base.friction == 0.5
+    assert make_hstop_config(27.0, 12.5).run_id() != make_hstop_config(27.0, 13.0).run_id()
+
+
+def test_csv_round_trip(tmp_path):
+    points = measure_hstop([24.0, 28.0, 32.5], FakeBed())
+    write_hstop(tmp_path, points)
+    assert (tmp_path / "hstop.csv").read_text().splitlines()[0] == "angle_deg,h_stop_low,h_stop_high,h_stop"
+    assert (tmp_path / "trials.csv").read_text().splitlines()[0] == "angle_deg,height,flowing,mean_velocity"
+    back = read_hstop(tmp_path)
+    assert [(p.angle_deg, p.low, p.high, p.trials) for p in back] == [
+        (p.angle_deg, p.low, p.high, p.trials) for p in points]
+    assert read_hstop(tmp_path / "absent") == []
+
+
+def test_fit_recovers_law_from_exact_points():
+    angles = np.array([22.0, 23.5, 25.0, 27.0, 29.0, 31.0])
+    heights = hstop_height(angles, THETA1, THETA2, LENGTH)
+    fit = fit_hstop(angles, heights)
+    assert fit.theta1_deg == pytest.approx(THETA1, abs=1e-6)
+    assert fit.theta2_deg == pytest.approx(THETA2, abs=1e-6)
+    assert fit.length == pytest.approx(LENGTH, rel=1e-6)
+    assert np.max(np.abs(fit.residuals)) < 1e-10
+    assert fit.theta1_ci[0] <= fit.theta1_deg <= fit.theta1_ci[1]
+    assert fit.n_points == 6
+
+
+def test_fit_with_noise_has_intervals_and_three_points_none():
+    rng = np.random.default_rng(3)
+    angles = np.linspace(22.0, 31.0, 8)
+    heights = hstop_height(angles, THETA1, THETA2, LENGTH) * (1 + 0.03 * rng.standard_normal(8))
+    fit = fit_hstop(angles, heights)
+    assert fit.theta1_ci[0] < THETA1 < fit.theta1_ci[1]
+    assert fit.theta2_ci[0] < THETA2 < fit.theta2_ci[1]
+    assert fit.length_ci[0] < LENGTH < fit.length_ci[1]
+    np.testing.assert_allclose(np.tan(np.radians(angles)) - hstop_law(heights, fit.theta1_deg, fit.theta2_deg,
+                                                                        fit.length), fit.residuals)
+    three = fit_hstop(angles[[0, 3, 7]], heights[[0, 3, 7]])
+    assert np.isnan(three.theta1_ci).all() and np.max(np.abs(three.residuals)) < 1e-8
+    # three points close together at small angles cannot fix theta2
+    with pytest.raises(ValueError, match="do not determine theta1, theta2, L"):
+        fit_hstop(angles[:3], heights[:3])
+
+
+@pytest.mark.parametrize("angles, heights, message", [
+    ([22.0, 25.0], [30.0, 10.0], "at least 3 points"),
+    ([22.0, 25.0, 95.0], [30.0, 10.0, 5.0], r"angles must be in \(0, 90\)"),
+    ([22.0, 25.0, 28.0], [30.0, float("nan"), 5.0], "finite and > 0"),
+    ([22.0, 25.0, 28.0], [30.0, 10.0], "1-D of one length"),
+])
+def test_fit_rejects_bad_input(angles, heights, message):
+    with pytest.raises(ValueError, match=message):
+        fit_hstop(angles, heights)
+
+
+def test_docstring_examples_run():
+    result = doctest.testmod(module_under_test)
+    assert result.attempted > 0 and result.failed == 0
