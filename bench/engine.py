@@ -120,7 +120,7 @@ def measure(config, checkpoint, settings, n_steps):
     wall = time.perf_counter() - tic
     peak = tracemalloc.get_traced_memory()[1] - before
     tracemalloc.stop()
-    updates = float(np.sum(stats.iterations * stats.n_contacts))
+    updates = float(np.sum(stats.updates))
     mean_vx = float(np.mean(sim.velocities[:, 0]))
     return {
         "n_bodies": sim.n_bodies,

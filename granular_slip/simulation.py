@@ -41,6 +41,7 @@ class StepStatistics:
     second_norm: np.ndarray
     converged: np.ndarray
     n_contacts: np.ndarray
+    updates: np.ndarray
 
     @property
     def n_steps(self):
@@ -166,13 +167,14 @@ class Simulation:
     @property
     def statistics(self):
         """Per-step solver statistics since the start (:class:`StepStatistics`)."""
-        stats = np.array(self._stats, dtype=np.float64).reshape(-1, 5)
+        stats = np.array(self._stats, dtype=np.float64).reshape(-1, 6)
         return StepStatistics(
             iterations=stats[:, 0].astype(np.int64),
             first_norm=stats[:, 1],
             second_norm=stats[:, 2],
             converged=stats[:, 3].astype(bool),
             n_contacts=stats[:, 4].astype(np.int64),
+            updates=stats[:, 5].astype(np.int64),
         )
 
     @property
@@ -230,7 +232,7 @@ class Simulation:
         self.time = self.step_count * self.dt
         self._contacts = contacts
         self._stats.append((report.iterations, report.norms[0], report.norms[1], report.converged,
-                            contacts.n_contacts))
+                            contacts.n_contacts, report.updates))
         self._check_state(mean, self.step_count)
         return report
 
@@ -286,7 +288,7 @@ class Simulation:
             "gravity": self.gravity.copy(),
             "warm_keys": self.solver.keys.copy(),
             "warm_impulses": self.solver.impulses.copy(),
-            "statistics": np.array(self._stats, dtype=np.float64).reshape(-1, 5),
+            "statistics": np.array(self._stats, dtype=np.float64).reshape(-1, 6),
             "timings": np.array([self.timings["detection"], self.timings["solver"]]),
         }
 

@@ -194,7 +194,10 @@ def solve(
     Py_ssize_t check_interval,             # IN evaluate the norms every this many sweeps, >= 1
     float64_t[::1] norms,                  # OUT (2,) the two norms of the last checked sweep
 ):
-    """Gauss-Seidel sweeps until converged or ``max_iterations``; returns the sweeps done.
+    """Gauss-Seidel sweeps until converged or ``max_iterations``.
+
+    Returns (sweeps done, converged, contact updates done): the updates count
+    the contacts actually visited, fewer than sweeps x contacts when skipping.
 
     Convergence (LMGC90's norms, evaluated on each sweep's own updates):
     with DV = W dr the velocity change of a contact's update, r the mean of its
@@ -223,6 +226,7 @@ def solve(
     cdef float64_t sum_dvdv, sum_dvdvrr, max_dvdv, max_dvdvrr, sum_wrwr, sum_wrr, n_active
     cdef float64_t first = 0.0, second = 0.0
     cdef bint converged = False, full = True, checking
+    cdef Py_ssize_t updates = 0
     with nogil:
         for sweep in range(max_iterations):
             checking = (sweep < check_interval or (sweep + 1) % check_interval == 0
@@ -243,6 +247,7 @@ def solve(
                     continue
                 if not full and rows[k, SKIP_UNTIL] > sweep:
                     continue
+                updates += 1
                 i = pair[k, 0]
                 j = pair[k, 1]
                 nx = rows[k, NX]
@@ -331,4 +336,4 @@ def solve(
                 full = not skip_zero
     norms[0] = first
     norms[1] = second
-    return sweep + 1, converged
+    return sweep + 1, converged, updates

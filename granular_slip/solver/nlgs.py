@@ -65,11 +65,13 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class SolveReport:
-    """Outcome of one contact solve: sweeps done, final norms, converged flag."""
+    """Outcome of one contact solve: sweeps done, final norms, converged flag,
+    contact updates done (visits of a contact by a sweep)."""
 
     iterations: int
     norms: tuple
     converged: bool
+    updates: int
 
 
 class GaussSeidel:
@@ -129,12 +131,13 @@ class GaussSeidel:
         rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = self._warm_start(contacts.keys)
         self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
         _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
-        iterations, converged = _nlgs.solve(
+        iterations, converged, updates = _nlgs.solve(
             rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64),
             self.settings.symmetric, self.settings.tolerance, self.settings.max_iterations,
             self._criterion, self.settings.relaxation, self.settings.skip_zero,
             self.settings.check_interval, self._norms)
-        return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged))
+        return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged),
+                           updates=updates)
 
     def _warm_start(self, keys):
         impulses = np.zeros((keys.shape[0], 2))

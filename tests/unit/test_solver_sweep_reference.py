@@ -25,9 +25,10 @@ def test_compiled_sweeps_match_numpy_reference():
 
     fast = free.copy()
     norms = np.zeros(2)
-    done, _ = _nlgs.solve(rows, pair, fast, sim._inverse_mass, order, True, 1e-300, n_sweeps,
+    done, _, updates = _nlgs.solve(rows, pair, fast, sim._inverse_mass, order, True, 1e-300, n_sweeps,
                           _nlgs.CRITERION_QUAD, 1.0, False, 1, norms)
     assert done == n_sweeps
+    assert updates == n_sweeps * m  # no skipping asked: every contact every sweep
 
     slow = free.copy()
     impulses = np.zeros((m, 2))
