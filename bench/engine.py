@@ -39,20 +39,24 @@ C_SWEEP = HERE.parent.parent / "shared" / "bench" / "nsgs_sweep_limit.c"
 ANGLE = 29.0
 LENGTH = {1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
 
-_CONVERGED = dict(tolerance=1e-4, max_iterations=20000)
+_CAP = dict(tolerance=1e-4, max_iterations=20000)
+_PLAIN = dict(_CAP, skip_zero=False, check_interval=1)
 VARIANTS = {
-    "converged": SolverSettings(**_CONVERGED),
-    "capped_200": SolverSettings(tolerance=1e-4, max_iterations=200),
-    "no_warm_start": SolverSettings(**_CONVERGED, warm_start=False),
-    "detection_order": SolverSettings(**_CONVERGED, sweep_order="detection"),
-    "bottom_up_order": SolverSettings(**_CONVERGED, sweep_order="gravity_up"),
-    "symmetric_sweeps": SolverSettings(**_CONVERGED, symmetric=True),
-    "over_relaxation_1.2": SolverSettings(**_CONVERGED, relaxation=1.2),
-    "skip_zero": SolverSettings(**_CONVERGED, skip_zero=True),
-    "check_every_10": SolverSettings(**_CONVERGED, check_interval=10),
-    "maxm_criterion": SolverSettings(**_CONVERGED, criterion="maxm"),
-    "skip_zero+check_10": SolverSettings(**_CONVERGED, skip_zero=True, check_interval=10),
-    "skip_zero+check_10+sor_1.2": SolverSettings(**_CONVERGED, skip_zero=True, check_interval=10, relaxation=1.2),
+    # the defaults: top-down forward sweeps, warm start, zero-impulse skipping, norms every 10 sweeps
+    "default": SolverSettings(**_CAP),
+    "default_capped_200": SolverSettings(tolerance=1e-4, max_iterations=200),
+    "default_sor_1.2": SolverSettings(**_CAP, relaxation=1.2),
+    "default_maxm": SolverSettings(**_CAP, criterion="maxm"),
+    # plain Gauss-Seidel (every contact every sweep, norms every sweep), then one change at a time
+    "plain": SolverSettings(**_PLAIN),
+    "plain_capped_200": SolverSettings(**dict(_PLAIN, max_iterations=200)),
+    "plain_no_warm_start": SolverSettings(**_PLAIN, warm_start=False),
+    "plain_detection_order": SolverSettings(**_PLAIN, sweep_order="detection"),
+    "plain_bottom_up_order": SolverSettings(**_PLAIN, sweep_order="gravity_up"),
+    "plain_symmetric_sweeps": SolverSettings(**_PLAIN, symmetric=True),
+    "plain_sor_1.2": SolverSettings(**_PLAIN, relaxation=1.2),
+    "plain_skip_zero": SolverSettings(**dict(_PLAIN, skip_zero=True)),
+    "plain_check_every_10": SolverSettings(**dict(_PLAIN, check_interval=10)),
 }
 
 
@@ -89,7 +93,9 @@ def flowing_state(n_bodies, warmup):
     path = CACHE / f"flowing_{n_bodies}_{warmup:g}.h5"
     sim = chute_simulation(config)
     if path.exists():
-        sim.restore(load_checkpoint(path))
+        state = load_checkpoint(path)
+        state["statistics"] = np.zeros((0, 6))  # the history of the preparation is not measured
+        sim.restore(state)
         return config, sim
     stages = [(SolverSettings(tolerance=1e-2, max_iterations=2000), None),
               (SolverSettings(tolerance=1e-3, max_iterations=5000), int(round(warmup / sim.dt))),
@@ -151,6 +157,21 @@ def run_c_reference(n_bodies, n_contacts, sweeps=300):
     return float(re.search(r"([\d.]+) M contact-updates/s", out).group(1)) * 1e6
 
 
+def markdown_table(records):
+    """The records of one or more runs as a Markdown table."""
+    lines = ["| N | variant | ms/step | contacts | sweeps/step | converged | M updates/s | C sweep M/s | ratio "
+             "| detection µs/body | held B/body | peak B/body per step | mean v_x after [m/s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in records:
+        lines.append(f"| {r['n_bodies']} | {r['variant']} | {r['ms_per_step']:.1f} | {r['contacts']:.0f} "
+                     f"| {r['iterations_per_step']:.0f} | {r['converged_fraction']:.2f} "
+                     f"| {r['contact_updates_per_s'] / 1e6:.1f} | {r['c_sweep_updates_per_s'] / 1e6:.1f} "
+                     f"| {r['ratio_to_c_sweep']:.2f} | {r['detection_us_per_body']:.2f} "
+                     f"| {r['persistent_bytes_per_body']:.0f} | {r['peak_traced_bytes_per_body']:.0f} "
+                     f"| {r['mean_vx_after']:.5f} |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000])
@@ -158,7 +179,11 @@ def main(argv=None):
     parser.add_argument("--warmup", type=float, default=0.1, help="seconds of flow before measuring")
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--json", action="store_true", help="print one JSON line")
+    parser.add_argument("--markdown", metavar="JSON", help="print the table of a saved --json output and exit")
     args = parser.parse_args(argv)
+    if args.markdown:
+        print(markdown_table(json.loads(Path(args.markdown).read_text())))
+        return 0
     records = []
     for n in args.sizes:
         config, sim = flowing_state(n, args.warmup)

@@ -301,7 +301,11 @@ class Simulation:
         self.time = self.step_count * self.dt
         self.set_gravity(checkpoint["gravity"])
         self.solver.restore(checkpoint["warm_keys"], checkpoint["warm_impulses"])
-        self._stats = [tuple(row) for row in np.asarray(checkpoint["statistics"])]
+        statistics = np.asarray(checkpoint["statistics"])
+        if statistics.ndim != 2 or statistics.shape[1] != 6:
+            raise ValueError(f"checkpoint statistics have shape {statistics.shape}, expected (n_steps, 6): "
+                             "the checkpoint comes from another version of granular_slip")
+        self._stats = [tuple(row) for row in statistics]
         self.timings = dict(zip(("detection", "solver"), map(float, checkpoint["timings"])))
 
 

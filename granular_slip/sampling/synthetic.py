@@ -7,16 +7,13 @@ counter-clockwise; masses are ``density`` times the polygon area.
 import numpy as np
 
 from granular_slip.frame import Frame
+from granular_slip.geometry.polygon import mass_properties_reference
 
 
 def _area_and_inertia(vertices, density):
-    """Area [m^2] and moment of inertia about the origin (the centroid) [kg m] of a polygon."""
-    x, y = vertices[:, 0], vertices[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = 0.5 * cross.sum()
-    inertia = density / 12.0 * np.sum(cross * (x * x + x * xn + xn * xn + y * y + y * yn + yn * yn))
-    return area, inertia
+    """Area [m^2] and moment of inertia about the centroid [kg m] of a polygon."""
+    area, _, polar_moment = mass_properties_reference(vertices)
+    return area, density * polar_moment
 
 
 def random_convex_polygon(rng, n_vertices, diameter):
@@ -40,10 +37,7 @@ def random_convex_polygon(rng, n_vertices, diameter):
     points = np.column_stack((aspect * np.cos(angles), np.sin(angles)))
     rotation = np.array([[np.cos(tilt), -np.sin(tilt)], [np.sin(tilt), np.cos(tilt)]])
     points = points @ rotation.T
-    x, y = points[:, 0], points[:, 1]
-    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
-    area = 0.5 * cross.sum()
-    centroid = np.array([np.sum((x + np.roll(x, -1)) * cross), np.sum((y + np.roll(y, -1)) * cross)]) / (6 * area)
+    area, centroid, _ = mass_properties_reference(points)
     return (points - centroid) * (np.sqrt(np.pi / 4.0) * diameter / np.sqrt(area))
 
 
