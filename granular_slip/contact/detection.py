@@ -90,14 +90,21 @@ class ContactDetector:
         self._cell_start = np.empty(1, dtype=np.int64)
         self._pairs = np.empty((4 * self.n_bodies + 16, 2), dtype=np.int64)
         self._shifts = np.empty(4 * self.n_bodies + 16)
-        self._allocate_contacts(2 * self._pairs.shape[0] + self._wall_rows())
+        self._vertex_counts = np.diff(self.offsets)
+        self._allocate_contacts(4 * self.n_bodies + 16)
 
     @property
     def n_bodies(self):
         return self.offsets.shape[0] - 1
 
-    def _wall_rows(self):
-        return self.wall_points.shape[0] * self.local_vertices.shape[0]
+    def _wall_rows(self, positions, alert):
+        """Upper bound of the wall contacts: the vertices of the bodies whose
+        bounding circle comes within ``alert`` of a wall."""
+        rows = 0
+        for point, normal in zip(self.wall_points, self.wall_normals):
+            near = (positions - point) @ normal - self.radii <= alert
+            rows += int(self._vertex_counts[near].sum())
+        return rows
 
     def _allocate_contacts(self, capacity):
         self._bodies = np.empty((capacity, 2), dtype=np.int64)
@@ -130,9 +137,10 @@ class ContactDetector:
         _narrow.transform(self.local_vertices, self.local_normals, self.offsets,
                           positions, angles, self.world_vertices, self.world_normals)
         n_pairs = self._candidate_pairs(positions, alert)
-        needed = 2 * n_pairs + self._wall_rows()
+        # the kernels write without bounds checks: room for the worst case
+        needed = 2 * n_pairs + self._wall_rows(positions, alert)
         if needed > self._keys.shape[0]:
-            self._allocate_contacts(2 * needed)
+            self._allocate_contacts(needed + needed // 4)
         buffers = (self._bodies, self._keys, self._points, self._normals, self._gaps, self._arms)
         count = 0
         if n_pairs:
