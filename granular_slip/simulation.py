@@ -21,7 +21,8 @@ from granular_slip.solver import GaussSeidel, SolverSettings
 from granular_slip.validation import check_range, check_vector
 
 
-#: Documented range of the dimensionless time step dt sqrt(|g| / d_min): above
+#: Documented range of the dimensionless time step dt sqrt(|g| / d), d the mean
+#: area-equivalent diameter (the d_p of the configurations): above
 #: it a grain falls more than ~1e-3 d per step under gravity alone and impacts
 #: sink by up to (1 - theta) dt |u_n| (measured in the extremes suite); below it
 #: the cost grows with no gain in accuracy.
@@ -101,10 +102,11 @@ class Simulation:
         self.n_bodies = compiled.masses.shape[0]
         g = float(np.linalg.norm(compiled.gravity))
         if g > 0:
-            scaled = scaled_time_step(self.dt, compiled.gravity, float(np.min(compiled.diameters)))
+            scaled = scaled_time_step(self.dt, compiled.gravity, float(np.mean(compiled.diameters)))
             low, high = SCALED_DT_RANGE
-            if not low <= scaled <= high:
-                warnings.warn(f"dt sqrt(g/d_min) = {scaled:.3g} is outside the documented range [{low}, {high}]: "
+            # a relative margin of 1e-9: a step computed exactly at a bound is inside
+            if not low * (1 - 1e-9) <= scaled <= high * (1 + 1e-9):
+                warnings.warn(f"dt sqrt(g/d) = {scaled:.3g} is outside the documented range [{low}, {high}]: "
                               + ("impacts and missed contacts grow" if scaled > high else "the cost grows for no accuracy"),
                               stacklevel=2)
         self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,

@@ -91,6 +91,7 @@ def polygon_contacts(
     Py_ssize_t n_pairs,
     float64_t alert,                         # IN keep points with gap <= alert [m]
     float64_t flip_tolerance,                # IN prefer body i's face unless j's is better by this [m]
+    float64_t merge_distance,                # IN clipped ends closer than this make one point [m]
     int64_t[:, ::1] bodies,                  # OUT (capacity, 2)
     int64_t[::1] keys,                       # OUT (capacity,) identity of the contact point
     float64_t[:, ::1] points,                # OUT (capacity, 2) [m]
@@ -208,6 +209,15 @@ def polygon_contacts(
                 cx[0] = deep_x
                 cy[0] = deep_y
                 seps[0] = (deep_x - ax) * nx + (deep_y - ay) * ny
+                n_ends = 1
+            elif ((cx[1] - cx[0]) * (cx[1] - cx[0]) + (cy[1] - cy[0]) * (cy[1] - cy[0])
+                  < merge_distance * merge_distance):
+                # two ends almost on top of each other (the incident edge clipped to a
+                # sliver): one point, the deeper, instead of a nearly singular pair
+                if seps[1] < seps[0]:
+                    cx[0] = cx[1]
+                    cy[0] = cy[1]
+                    seps[0] = seps[1]
                 n_ends = 1
             for slot in range(n_ends):
                 sep = seps[slot]

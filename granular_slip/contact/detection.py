@@ -8,6 +8,9 @@ import numpy as np
 from granular_slip.contact import _broad, _narrow
 
 MAX_VERTICES = 64
+#: Two contact points of a pair closer than this fraction of the largest bounding
+#: radius are merged into one (their Delassus block would be nearly singular).
+MERGE_DISTANCE = 1e-3
 
 
 @dataclass
@@ -147,7 +150,7 @@ class ContactDetector:
             scale = float(np.max(self.radii))
             count = _narrow.polygon_contacts(
                 self.world_vertices, self.world_normals, self.offsets, positions,
-                self._pairs, self._shifts, n_pairs, alert, 1e-9 * scale, *buffers)
+                self._pairs, self._shifts, n_pairs, alert, 1e-9 * scale, MERGE_DISTANCE * scale, *buffers)
         if self.wall_points.shape[0]:
             count = _narrow.wall_contacts(
                 self.world_vertices, self.offsets, positions, self.radii,

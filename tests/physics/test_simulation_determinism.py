@@ -57,5 +57,5 @@ def test_nan_stops_the_run():
 @pytest.mark.parametrize("dt", [2e-3, 1e-7])
 def test_time_step_outside_documented_range_warns(dt):
     # d = 1 mm, g = 9.81: dt sqrt(g/d) = 0.2 and 3e-6, outside [1e-4, 0.05]
-    with pytest.warns(UserWarning, match=r"dt sqrt\(g/d_min\) = .* outside the documented range"):
+    with pytest.warns(UserWarning, match=r"dt sqrt\(g/d\) = .* outside the documented range"):
         Simulation(deposit_scene(n_columns=6, n_rows=1), dt=dt)
