@@ -4,3 +4,4 @@ chapters:
   - file: method
   - file: results
   - file: comparison
+  - file: tradeoff
