@@ -15,6 +15,7 @@ import h5py
 import numpy as np
 
 from granular_slip.io.atomic import atomic_write
+from granular_slip.io.header import check_header
 
 SCHEMA_VERSION = 1
 FORMAT = "granular_slip.checkpoint"
@@ -102,15 +103,8 @@ def load_checkpoint(path):
         raise CheckpointError(f"{path}: no such checkpoint file")
     try:
         with h5py.File(path, "r") as file:
-            found = file.attrs.get("format")
-            if found != FORMAT:
-                what = "no format attribute" if found is None else f"format = {found!r}"
-                raise CheckpointError(f"{path}: not a granular_slip checkpoint ({what}, expected {FORMAT!r})")
-            version = int(file.attrs["schema_version"])
-            if version > SCHEMA_VERSION:
-                raise CheckpointError(
-                    f"{path}: checkpoint schema_version {version} is newer than the supported {SCHEMA_VERSION}"
-                )
+            check_header(path, file, expected_format=FORMAT, supported_version=SCHEMA_VERSION,
+                         kind="checkpoint", error=CheckpointError)
             return {key: _DECODE[dataset.attrs["kind"]](dataset) for key, dataset in file.items()}
     except CheckpointError:
         raise

@@ -46,6 +46,7 @@ import numpy as np
 from granular_slip.config import RunConfig
 from granular_slip.frame import Frame
 from granular_slip.io.atomic import atomic_write
+from granular_slip.io.header import check_header
 
 SCHEMA_VERSION = 1
 FORMAT = "granular_slip.run"
@@ -254,26 +255,14 @@ def load_run(path):
         raise RunFileError(f"{path}: no such run file")
     try:
         with h5py.File(path, "r") as file:
-            _check_header(path, file)
+            check_header(path, file, expected_format=FORMAT, supported_version=SCHEMA_VERSION,
+                         kind="run file", error=RunFileError)
             return _read(path, file)
     except RunFileError:
         raise
     except (OSError, KeyError, ValueError) as exc:
         reason = " ".join(str(exc).split())
         raise RunFileError(f"{path}: unreadable or corrupt run file ({reason})") from exc
-
-
-def _check_header(path, file):
-    found = file.attrs.get("format")
-    if found != FORMAT:
-        what = "no format attribute" if found is None else f"format = {found!r}"
-        raise RunFileError(f"{path}: not a granular_slip run file ({what}, expected {FORMAT!r})")
-    version = int(file.attrs["schema_version"])
-    if version > SCHEMA_VERSION:
-        raise RunFileError(
-            f"{path}: schema_version {version} is newer than the supported {SCHEMA_VERSION}; "
-            "upgrade granular_slip"
-        )
 
 
 def _read(path, file):
