@@ -83,20 +83,26 @@ def chute_config(n_bodies):
 
 
 def flowing_state(n_bodies, warmup):
-    """A deposited, tilted bed after ``warmup`` seconds of flow (cached).
+    """The benchmark chute of ``n_bodies`` grains after ``warmup`` s of flow
+    (cached); see :func:`prepared_flow`."""
+    config = chute_config(n_bodies)
+    return config, prepared_flow(config, warmup, CACHE / f"flowing_{n_bodies}_{warmup:g}.h5")
+
+
+def prepared_flow(config, warmup, path):
+    """A deposited bed of ``config`` tilted to its chute angle after ``warmup`` seconds of
+    flow, cached as the checkpoint ``path``; returns the Simulation.
 
     Preparation only: the deposit and the first part of the flow use a loose
     tolerance (1e-2, then 1e-3); the last 100 steps run at the measured
     tolerance 1e-4 so that the warm-start impulses are converged ones.
     """
-    config = chute_config(n_bodies)
-    path = CACHE / f"flowing_{n_bodies}_{warmup:g}.h5"
     sim = chute_simulation(config)
     if path.exists():
         state = load_checkpoint(path)
         state["statistics"] = np.zeros((0, 6))  # the history of the preparation is not measured
         sim.restore(state)
-        return config, sim
+        return sim
     stages = [(SolverSettings(tolerance=1e-2, max_iterations=2000), None),
               (SolverSettings(tolerance=1e-3, max_iterations=5000), int(round(warmup / sim.dt))),
               (SolverSettings(tolerance=1e-4, max_iterations=20000), 100)]
@@ -107,12 +113,12 @@ def flowing_state(n_bodies, warmup):
         if n_steps is None:
             while not (sim.time > 0.2 and at_rest(sim)) and sim.time < 1.0:
                 sim.run(200)
-            sim.set_gravity(tilted_gravity(ANGLE, config.chute.gravity))
+            sim.set_gravity(tilted_gravity(config.chute.angle_deg, config.chute.gravity))
         else:
             sim.run(n_steps)
-    CACHE.mkdir(exist_ok=True)
+    path.parent.mkdir(exist_ok=True)
     save_checkpoint(path, sim.checkpoint())
-    return config, sim
+    return sim
 
 
 def measure(config, checkpoint, settings, n_steps):

@@ -11,14 +11,19 @@ TOML files to ``data/configs/<preset>/`` and run resumably:
   (``scheduler``, needs the ``campaign`` extra: dask.distributed);
 * after each run, its wall scalars are added to ``runs.csv`` and its profiles
   written to ``profiles/<name>.npz`` (both atomically), so the processed
-  results can be committed as they arrive. Raw run files stay in
+  results can be committed as they arrive;
+* several campaign processes may share one data/ directory: a run is taken by
+  one process at a time (a lock file beside its run file, the others skip it)
+  and rows are merged into ``runs.csv`` under a lock, so none is lost. Raw run files stay in
   ``data/runs/`` (not committed).
 """
 import csv
+import fcntl
 import io
 import math
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,7 +31,7 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
-from granular_slip.config import RunConfig, load_config
+from granular_slip.config import TIME_KEYS, RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
 
 #: Columns of runs.csv: the parameters of the run, then its results.
@@ -46,6 +51,28 @@ class Preset:
     variations: tuple
 
 
+#: Base configuration of the letter's campaign (every variation changes some of it). The flow
+#: time: the base case, run 4 s first (data/processed/probes/base_4s), was still accelerating,
+#: its mean velocity relaxing with a time constant of about 2 s towards ~1 m/s; 10 s with the
+#: last 3 s averaged leaves it a few percent of drift in the window.
+PAPER_BASE = {
+    "particles": {"shape": "elongated", "elliptic_factor": 1.5},
+    "base": {"friction": 0.8},
+    "chute": {"angle_deg": 29.0, "height": 30.0, "length": 40.0},
+    "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+    "run": {"duration": 10.0, "settle_duration": 0.5, "averaging_window": 3.0,
+            "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
+}
+
+
+def _gravity_variation(base, gravity):
+    """Gravity changed, and every time of [run] scaled by sqrt(g0 / g): the same run in units of
+    d_p, sqrt(d_p / g) and rho_p, at the same cost in steps."""
+    factor = math.sqrt(base["chute"].get("gravity", 9.81) / gravity)
+    return {"chute": {"gravity": gravity},
+            "run": {key: factor * value for key, value in base["run"].items() if key in TIME_KEYS}}
+
+
 def _paper_variations():
     mu_pw = (0.63, 0.65, 0.67, 0.7, 0.8, 0.9, 1.0, 1.03, 1.05, 1.07, 1.08)
     runs = []
@@ -56,7 +83,7 @@ def _paper_variations():
                  for m in (0.7, 0.8, 0.9, 1.0)]
     runs += [{"chute": {"angle_deg": a}} for a in (26.0, 27.0, 28.0, 30.0)]
     runs += [{"chute": {"height": h}} for h in (40.0, 80.0, 100.0)]
-    runs += [{"chute": {"gravity": g}} for g in (19.62, 98.1)]
+    runs += [_gravity_variation(PAPER_BASE, g) for g in (19.62, 98.1)]
     runs += [{"particles": {"density": rho}} for rho in (5000.0, 10000.0)]
     return tuple(runs)
 
@@ -70,14 +97,7 @@ def _quick_variations():
 PRESETS = {
     "paper": Preset(
         description="the letter's simulations: mu_pw, H, theta, g, rho_p and shape variations",
-        base={
-            "particles": {"shape": "elongated", "elliptic_factor": 1.5},
-            "base": {"friction": 0.8},
-            "chute": {"angle_deg": 29.0, "height": 30.0, "length": 40.0},
-            "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
-            "run": {"duration": 4.0, "settle_duration": 0.5, "averaging_window": 2.0,
-                    "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
-        },
+        base=PAPER_BASE,
         variations=_paper_variations(),
     ),
     "quick": Preset(
@@ -180,13 +200,47 @@ def write_profiles(path, arrays):
             np.savez(handle, units=table, **arrays)
 
 
-def _run_one(config_toml, run_path):
+@contextmanager
+def _exclusive(path, *, wait):
+    """Hold an advisory lock on the file ``path`` (created if missing); yields whether it was
+    acquired (always True with ``wait``)."""
+    with open(path, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _finished(rows_path, name, run_id):
+    return any(row["name"] == name and row["run_id"] == run_id for row in read_rows(rows_path))
+
+
+def _run_one(config_toml, run_path, name, rows_path):
     """Worker: run one configuration to completion; returns its summary without
-    the live Profiles object (recomputed arrays instead)."""
-    summary = run_chute(RunConfig.from_toml(config_toml), run_path, resume=True, progress=False)
+    the live Profiles object (recomputed arrays instead), or None when another
+    campaign process is running it or has finished it."""
+    config = RunConfig.from_toml(config_toml)
+    with _exclusive(f"{run_path}.lock", wait=False) as acquired:
+        if not acquired or _finished(rows_path, name, config.run_id()):
+            return None
+        summary = run_chute(config, run_path, resume=True, progress=False)
     profiles = summary.pop("_profiles")
-    summary["_profile_arrays"] = {name: np.asarray(getattr(profiles, name)) for name in PROFILE_UNITS}
+    summary["_profile_arrays"] = {key: np.asarray(getattr(profiles, key)) for key in PROFILE_UNITS}
     return summary
+
+
+def _record(out_dir, name, config, summary):
+    """Add a finished run's row to runs.csv (merged with rows other processes wrote) and its profiles."""
+    with _exclusive(out_dir / "runs.csv.lock", wait=True):
+        rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
+        rows[name] = processed_row(name, config, summary)
+        write_rows(out_dir / "runs.csv", rows.values())
+    write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
 
 
 def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=None):
@@ -205,13 +259,18 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     progress : bool or None
         Progress bar across runs; None: only on a terminal.
     only : sequence of str, optional
-        Run names to restrict to.
+        Run names to restrict to, run in this order (default: every run, by name).
 
     Returns
     -------
     list of str
         Names of the runs completed by this call.
     """
+    if only is not None:
+        unknown = sorted(set(only) - set(preset_configs(preset)))
+        if unknown:
+            raise ValueError(f"only: {', '.join(unknown)} not in preset {preset!r} "
+                             f"(names are the stems of data/configs/{preset}/*.toml)")
     root = Path(root)
     config_dir = root / "configs" / preset
     out_dir = root / "processed" / preset
@@ -222,23 +281,24 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
     configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
     rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
-    pending = {name: config for name, config in configs.items()
-               if not (name in rows and rows[name]["run_id"] == config.run_id())
-               and (only is None or name in only)}
+    order = list(configs) if only is None else list(dict.fromkeys(only))
+    pending = {name: configs[name] for name in order
+               if not (name in rows and rows[name]["run_id"] == configs[name].run_id())}
     show = sys.stderr.isatty() if progress is None else progress
     done = []
     bar = tqdm(total=len(pending), disable=not show, unit="run", mininterval=5.0)
     with _executor(jobs, scheduler) as (submit, completed):
-        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5")): name
+        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5"), name,
+                          str(out_dir / "runs.csv")): name
                    for name, config in pending.items()}
         for future in completed(futures):
             name = futures[future]
             summary = future.result()
-            rows[name] = processed_row(name, configs[name], summary)
-            write_rows(out_dir / "runs.csv", rows.values())
-            write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
-            done.append(name)
             bar.update(1)
+            if summary is None:  # another campaign process has it
+                continue
+            _record(out_dir, name, configs[name], summary)
+            done.append(name)
             bar.set_postfix_str(name)
     bar.close()
     return done

@@ -15,7 +15,10 @@ Sampling during the flow (times counted from the tilt):
 
 Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 (status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
-engine state; ``resume=True`` continues from it bit for bit. The checkpoint is
+engine state; ``resume=True`` continues from it bit for bit. A run can also
+be lengthened: resumed with a configuration whose run.duration and
+run.averaging_window alone are larger, the trajectory continues bit for bit,
+provided the new window starts after the checkpoint. The checkpoint is
 removed when the run completes. Besides `collect_provenance`'s record, the run
 file's provenance holds ``status`` ("running" or "complete"), ``bed_height_m``,
 ``settled_at_rest`` and the solver cost of the steps so far: ``steps``,
@@ -31,13 +34,15 @@ from tqdm import tqdm
 
 from granular_slip.analysis.steady import steady_state
 from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
-from granular_slip.config import ConfigError
+from granular_slip.config import ConfigError, RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import collect_provenance, load_run, write_run
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip
 
 #: Deposition continues past settle_duration until at rest, at most this many times longer.
 MAX_SETTLE_FACTOR = 4.0
+#: Keys of [run] a resumed run may lengthen (see ChuteRun._check_extension).
+EXTENDABLE_KEYS = ("duration", "averaging_window")
 #: The steady-state verdict fits lines through the window's samples: it needs at least this many.
 MIN_WINDOW_SAMPLES = 3
 
@@ -253,7 +258,7 @@ class ChuteRun:
     def _restore(self):
         state = load_checkpoint(self.checkpoint_path)
         if state["config_toml"] != self.config.to_toml():
-            raise ValueError(f"{self.checkpoint_path}: the checkpoint belongs to another configuration")
+            self._check_extension(RunConfig.from_toml(state["config_toml"]), state)
         self.sim.restore({k[4:]: v for k, v in state.items() if k.startswith("sim_")})
         self.phase = state["phase"]
         self.tilt_step = None if state["tilt_step"] < 0 else state["tilt_step"]
@@ -264,6 +269,24 @@ class ChuteRun:
                           for it, ok, normal, shear in state["interval"]]
         self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
         self.frames = list(load_run(self.path).frames[: state["n_frames"]]) if state["n_frames"] else []
+
+
+    def _check_extension(self, saved, state):
+        """Accept a checkpoint of ``saved`` for this longer run: the configurations
+        may differ only in run.duration and run.averaging_window, and the new
+        window must start after the checkpoint (its samples are all still to come)."""
+        mine, theirs = self.config.to_dict(), saved.to_dict()
+        for section in (mine, theirs):
+            section["run"] = {k: v for k, v in section["run"].items() if k not in EXTENDABLE_KEYS}
+        if mine != theirs:
+            raise ValueError(f"{self.checkpoint_path}: the checkpoint belongs to another configuration")
+        done = 0 if state["phase"] == "settle" else self.sim.dt * (state["sim_step_count"] - state["tilt_step"])
+        window_start = self.config.run.duration - self.config.run.averaging_window
+        if window_start < done:
+            raise ValueError(
+                f"{self.checkpoint_path}: cannot extend this run: its checkpoint is {done:.6g} s into the flow, "
+                f"after the start of the new averaging window at {window_start:.6g} s; "
+                "run.duration - run.averaging_window must be at least the flow time already done")
 
 
 def checkpoint_path(path):

@@ -269,6 +269,19 @@ class RunSettings(_Section):
         if self.averaging_window > self.duration:
             self._fail("averaging_window", f"> 0 and <= run.duration = {self.duration!r}")
 
+    def times_scaled(self, factor):
+        """The times of this section (every key in seconds) multiplied by ``factor``, as a dict.
+
+        With ``factor = sqrt(g0 / g)`` a run at gravity g covers the same
+        dimensionless time (in units of sqrt(d_p / g)) as one at g0.
+        """
+        if not (math.isfinite(factor) and factor > 0):
+            raise ConfigError(f"times_scaled: factor must be a finite number > 0, got {factor!r}")
+        return {name: factor * getattr(self, name) for name in TIME_KEYS}
+
+
+#: The keys of [run] that are times in seconds.
+TIME_KEYS = ("duration", "settle_duration", "averaging_window", "sampling_interval", "snapshot_interval")
 
 _SECTIONS = {"particles": Particles, "base": Base, "chute": Chute, "solver": SolverSection, "run": RunSettings}
 

@@ -118,3 +118,38 @@ def test_crashed_run_is_reported_incomplete_and_resume_checks_the_config(config_
     assert main(["run", str(other), "-o", str(path), "--resume"]) == 2
     assert "another configuration" in capsys.readouterr().err
     assert (checkpoint_path(path).read_bytes(), path.read_bytes()) == saved  # the refused resume touched nothing
+
+
+#: The TINY run lengthened: twice the flow, the averaging window starting after every checkpoint of TINY.
+LONGER = {**TINY["run"], "duration": 0.1, "averaging_window": 0.04}
+
+
+def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, straight, tmp_path):
+    longer = write_config(tmp_path, "longer.toml", chute=TINY["chute"], run=LONGER)
+    reference = tmp_path / "longer_straight.h5"
+    assert main(["run", str(longer), "-o", str(reference), "--no-progress"]) == 0
+    reference = load_run(reference)
+    path = tmp_path / "run.h5"
+    crash(config_file, path, crash_step(straight, "flow"))
+    assert main(["run", str(longer), "-o", str(path), "--resume", "--no-progress"]) == 0
+    extended = load_run(path)
+    for name, values in reference.series.items():
+        assert np.array_equal(extended.series[name], values), name
+    for name, value in reference.profiles.items():
+        assert np.array_equal(extended.profiles[name], value, equal_nan=True), name
+    for name, value in reference.wall.items():
+        assert np.array_equal(extended.wall[name], value, equal_nan=True), name
+    assert extended.provenance["steps"] == reference.provenance["steps"]
+
+
+def test_lengthening_is_refused_when_the_new_window_would_start_before_the_checkpoint(
+        config_file, straight, tmp_path, capsys):
+    path = tmp_path / "run.h5"
+    crash(config_file, path, crash_step(straight, "flow"))
+    saved = checkpoint_path(path).read_bytes(), path.read_bytes()
+    short_window_start = write_config(tmp_path, "late.toml", chute=TINY["chute"],
+                                      run={**TINY["run"], "duration": 0.06, "averaging_window": 0.05})
+    capsys.readouterr()
+    assert main(["run", str(short_window_start), "-o", str(path), "--resume"]) == 2
+    assert "cannot extend this run" in capsys.readouterr().err
+    assert (checkpoint_path(path).read_bytes(), path.read_bytes()) == saved

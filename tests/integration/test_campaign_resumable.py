@@ -1,0 +1,62 @@
+"""A campaign is resumable: rows and profiles land per run, finished runs are skipped,
+``only`` restricts the runs (in its order) and rejects unknown names, and a run another
+campaign process holds is left to it."""
+import fcntl
+
+import numpy as np
+import pytest
+from _chute_configs import SMALL
+
+from granular_slip import campaign
+from granular_slip.campaign import PRESETS, Preset, read_rows, run_campaign
+
+TINY = Preset(
+    description="two small chutes for the tests",
+    base={**SMALL, "run": {**SMALL["run"], "duration": 0.02, "averaging_window": 0.01, "settle_duration": 0.05}},
+    variations=({"base": {"friction": 0.7}}, {"base": {"friction": 0.9}}),
+)
+
+
+@pytest.fixture
+def tiny_preset(monkeypatch):
+    monkeypatch.setitem(PRESETS, "tiny", TINY)
+    return "tiny"
+
+
+def test_rows_land_per_run_and_a_second_call_skips_them(tiny_preset, tmp_path):
+    done = run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False)
+    names = sorted(campaign.preset_configs(tiny_preset))
+    assert sorted(done) == names
+    rows = read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")
+    assert sorted(row["name"] for row in rows) == names
+    assert sorted(row["mu_pw"] for row in rows) == [0.7, 0.9]
+    for name in names:
+        with np.load(tmp_path / "processed" / tiny_preset / "profiles" / f"{name}.npz") as profiles:
+            assert profiles["velocity"].shape[1] == 2
+        assert not (tmp_path / "runs" / tiny_preset / f"{name}.h5.checkpoint").exists()
+    assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == []
+
+
+def test_only_runs_the_named_runs(tiny_preset, tmp_path):
+    first = sorted(campaign.preset_configs(tiny_preset))[0]
+    assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False, only=[first]) == [first]
+    rows = read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")
+    assert [row["name"] for row in rows] == [first]
+
+
+def test_only_rejects_a_name_outside_the_preset(tiny_preset, tmp_path):
+    with pytest.raises(ValueError, match="only: no_such_run not in preset 'tiny'"):
+        run_campaign(tiny_preset, root=tmp_path, only=["no_such_run"])
+    assert not (tmp_path / "processed").exists()
+
+
+def test_a_run_another_process_holds_is_skipped(tiny_preset, tmp_path):
+    first, second = sorted(campaign.preset_configs(tiny_preset))
+    (tmp_path / "runs" / tiny_preset).mkdir(parents=True)
+    with open(tmp_path / "runs" / tiny_preset / f"{first}.h5.lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)  # as a second campaign process running it would
+        assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == [second]
+    rows = read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")
+    assert [row["name"] for row in rows] == [second]
+    assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == [first]
+    assert len(read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")) == 2
