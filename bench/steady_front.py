@@ -20,15 +20,19 @@ A window average of a granular flow is a chaotic quantity: a perturbation of
 the positions by 1e-9 d changes v_slip by tens of percent within 0.3 s in this
 cell. So each setting is run ``--replicas`` times, unperturbed and from the
 state with every position moved by at most 1e-9 d (seeds 1, 2, ...); its
-observables are the replicas' means with their standard errors, and each is
-compared with the tightest setting ("reference"): an error is resolved when it
-exceeds twice the combined standard error.
+observables are the replicas' means, and each is compared with the tightest
+setting ("reference"). The replica-to-replica scatter, pooled over all
+settings, gives every mean its standard error; an error is resolved when it
+exceeds twice the combined standard error (see :func:`statistics`). A setting
+whose run stops with SimulationError (the runaway guard at a large time step)
+is recorded as failed, with the message.
 
 Resumable: runs already in the output JSON are kept; the file is rewritten
 atomically after each run, replica by replica across the settings (every
 setting gets its first run before any gets its second).
 
     python bench/steady_front.py data/processed/convergence/steady_front.json
+    python bench/steady_front.py data/processed/convergence/steady_front.json --markdown
 """
 import argparse
 import json
@@ -48,10 +52,9 @@ from granular_slip.simulation import SimulationError
 from granular_slip.solver import SolverSettings
 
 REFERENCE = "reference: tol 1e-6, dt 0.005"
-DEFAULT = "tol 1e-4, dt 0.01 (default)"
 #: name: (dt sqrt(g/d), theta, tolerance, sweep cap), in the order they are run (the reference last).
 SETTINGS = {
-    DEFAULT: (0.01, 0.5, 1e-4, 20000),
+    "tol 1e-4, dt 0.01 (default)": (0.01, 0.5, 1e-4, 20000),
     "tol 1e-2": (0.01, 0.5, 1e-2, 20000),
     "tol 1e-3": (0.01, 0.5, 1e-3, 20000),
     "cap 200 sweeps": (0.01, 0.5, 1e-4, 200),
@@ -149,35 +152,63 @@ def replica_key(name, seed):
     return f"{name} #{seed}"
 
 
-def statistics(records, replicas):
-    """Per setting: the replicas' mean, standard error and count of every observable
-    and of the cost, and the errors against the reference.
+#: Quantities averaged over the replicas besides OBSERVABLES.
+COSTS = ("wall_s_per_simulated_s", "sweeps_per_step", "unconverged_fraction", "mean_overlap_d", "max_overlap_d",
+         "mean_velocity_end")
 
-    The error of an observable is |mean - reference mean| (relative to the
-    reference mean when OBSERVABLES says so) with its uncertainty, the two
-    standard errors combined; an error is resolved when it exceeds twice its
-    uncertainty.
+
+def replica_runs(records, name):
+    """The finished replicas of a setting, by seed."""
+    prefix = f"{name} #"
+    return [run for key, run in sorted(records.items()) if key.startswith(prefix)]
+
+
+def statistics(records):
+    """Per setting: the replicas' means, their standard errors and the errors against the reference.
+
+    The replica-to-replica scatter is chaotic noise of the flow, the same for
+    every setting; its standard deviation per run is pooled over every setting
+    with two replicas or more (``noise_per_run``), and a setting's mean of n
+    replicas has the standard error noise_per_run / sqrt(n). The error of an
+    observable is |mean - reference mean| (relative to the reference mean when
+    OBSERVABLES says so); its uncertainty combines the two standard errors; an
+    error is resolved when it exceeds twice its uncertainty.
+
+    Returns
+    -------
+    dict
+        ``{"noise_per_run": {observable: std}, "settings": {name: entry}}``.
     """
-    summary = {}
-    for name in SETTINGS:
-        runs = [records[replica_key(name, seed)] for seed in range(replicas) if replica_key(name, seed) in records]
-        if not runs:
-            continue
-        failures = [run["failed"] for run in runs if "failed" in run]
+    runs = {name: replica_runs(records, name) for name in SETTINGS}
+    runs = {name: found for name, found in runs.items() if found}
+    settings = {}
+    for name, found in runs.items():
+        failures = [run["failed"] for run in found if "failed" in run]
         if failures:
-            summary[name] = {"replicas": len(runs), "failed": failures[0]}
+            settings[name] = {"replicas": len(found), "failed": failures[0]}
             continue
-        entry = {"replicas": len(runs)}
-        for key in (*OBSERVABLES, "wall_s_per_simulated_s", "sweeps_per_step", "unconverged_fraction",
-                    "mean_overlap_d", "max_overlap_d", "mean_velocity_end"):
-            values = np.array([run[key] for run in runs])
-            spread = float(np.std(values, ddof=1) / math.sqrt(len(values))) if len(values) > 1 else math.nan
-            entry[key] = {"mean": float(values.mean()), "standard_error": spread}
-        entry["max_overlap_d"]["max"] = max(run["max_overlap_d"] for run in runs)
-        summary[name] = entry
-    reference = summary.get(REFERENCE)
+        entry = {"replicas": len(found)}
+        for key in (*OBSERVABLES, *COSTS):
+            entry[key] = {"mean": float(np.mean([run[key] for run in found]))}
+        entry["max_overlap_d"]["max"] = max(run["max_overlap_d"] for run in found)
+        settings[name] = entry
+    noise = {}
+    for key in OBSERVABLES:
+        squares, dof = 0.0, 0
+        for name, found in runs.items():
+            if "failed" in settings[name] or len(found) < 2:
+                continue
+            values = np.array([run[key] for run in found])
+            squares += float(np.sum((values - values.mean()) ** 2))
+            dof += len(values) - 1
+        noise[key] = math.sqrt(squares / dof) if dof else math.nan
+    for entry in settings.values():
+        if "failed" not in entry:
+            for key in OBSERVABLES:
+                entry[key]["standard_error"] = noise[key] / math.sqrt(entry["replicas"])
+    reference = settings.get(REFERENCE)
     if reference is not None and "failed" not in reference:
-        for entry in (e for e in summary.values() if "failed" not in e):
+        for entry in (e for e in settings.values() if "failed" not in e):
             errors = {}
             for key, relative in OBSERVABLES.items():
                 mine, theirs = entry[key], reference[key]
@@ -186,7 +217,28 @@ def statistics(records, replicas):
                 error = abs(mine["mean"] - theirs["mean"]) / scale
                 errors[key] = {"error": error, "uncertainty": uncertainty, "resolved": bool(error > 2 * uncertainty)}
             entry["errors"] = errors
-    return summary
+    return {"noise_per_run": noise, "settings": settings}
+
+
+def markdown_table(study):
+    """The summary of a study as a Markdown table: cost, convergence, overlap, errors (+- 2 sigma)."""
+    summary = study["summary"]["settings"]
+    keys = list(OBSERVABLES)
+    lines = ["| setting | replicas | wall s / simulated s | sweeps/step | steps at the cap | mean / max overlap [d] | "
+             + " | ".join(keys) + " |", "|" + "---|" * (6 + len(keys))]
+    for name, entry in summary.items():
+        if "failed" in entry:
+            lines.append(f"| {name} | {entry['replicas']} | failed: {entry['failed'].split(' (t =')[0]} |"
+                         + " |" * (3 + len(keys)))
+            continue
+        errors = entry.get("errors", {})
+        cells = [f"{errors[k]['error']:.3f} ± {2 * errors[k]['uncertainty']:.3f}{' *' if errors[k]['resolved'] else ''}"
+                 if k in errors else "–" for k in keys]
+        lines.append(f"| {name} | {entry['replicas']} | {entry['wall_s_per_simulated_s']['mean']:.0f} "
+                     f"| {entry['sweeps_per_step']['mean']:.0f} | {100 * entry['unconverged_fraction']['mean']:.2f} % "
+                     f"| {entry['mean_overlap_d']['mean']:.1e} / {entry['max_overlap_d']['max']:.1e} | "
+                     + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main(argv=None):
@@ -199,7 +251,11 @@ def main(argv=None):
                         help="runs per setting: unperturbed, then perturbed with seeds 1, 2, ...")
     parser.add_argument("--settings", nargs="+", choices=list(SETTINGS), default=list(SETTINGS))
     parser.add_argument("--prepare-only", action="store_true", help="only prepare (and cache) the flowing state")
+    parser.add_argument("--markdown", action="store_true", help="print the table of the output's summary and exit")
     args = parser.parse_args(argv)
+    if args.markdown:
+        print(markdown_table(json.loads(args.output.read_text())))
+        return 0
     config = front_config()
     checkpoint = prepared_flow(config, args.warmup, CACHE / f"front_L20_H30_{args.warmup:g}.h5").checkpoint()
     if args.prepare_only:
@@ -225,7 +281,7 @@ def main(argv=None):
             except SimulationError as exc:  # e.g. the runaway guard at a large time step: a result too
                 records[key] = {"failed": str(exc)}
             print(f"{key}: {json.dumps(records[key])}", file=sys.stderr, flush=True)
-            study["summary"] = statistics(records, args.replicas)
+            study["summary"] = statistics(records)
             args.output.parent.mkdir(parents=True, exist_ok=True)
             with atomic_write(args.output) as temporary:
                 Path(temporary).write_text(json.dumps(study, indent=1))

@@ -2,11 +2,11 @@
 
 ::
 
-    granular-slip run CONFIG.toml -o RUN.h5 [--resume] [--progress | --no-progress]
+    granular-slip run CONFIG.toml -o RUN.h5 [--preset fast|default|accurate] [--resume] [--progress | --no-progress]
     granular-slip summary RUN.h5 [--json]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
-    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR]
+    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
     granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR]
 
@@ -26,6 +26,7 @@ from granular_slip import SimulationError, __version__
 from granular_slip.chute_run import ChuteRun, checkpoint_path
 from granular_slip.config import ConfigError, load_config
 from granular_slip.io.runfile import load_run
+from granular_slip.presets import SOLVER_PRESETS, with_solver_preset
 from granular_slip.io.vtk import export_vtk, render_png
 from granular_slip.profile_figure import write_profiles_figure
 from granular_slip.report import format_report, json_ready, run_report
@@ -68,7 +69,7 @@ def _output_file(path):
     return path
 
 
-def run_config(config_path, output, *, resume, progress):
+def run_config(config_path, output, *, resume, progress, preset=None):
     """Run a chute configuration file to completion and write its run file.
 
     Parameters
@@ -81,6 +82,9 @@ def run_config(config_path, output, *, resume, progress):
         Continue from the checkpoint, which must exist.
     progress : bool or None
         Show a progress bar; None shows it only on a terminal.
+    preset : str, optional
+        A key of `granular_slip.presets.SOLVER_PRESETS`: replaces the file's
+        time step, theta, tolerance and sweep cap.
 
     Returns
     -------
@@ -95,6 +99,8 @@ def run_config(config_path, output, *, resume, progress):
         On an invalid configuration or checkpoint.
     """
     config = load_config(config_path)
+    if preset is not None:
+        config = with_solver_preset(config, preset)
     output = _output_file(output)
     if resume and not checkpoint_path(output).exists():
         raise CommandError(f"{checkpoint_path(output)}: no checkpoint to resume from; "
@@ -124,7 +130,7 @@ def export_run(run, directory, *, png):
 
 
 def _run(args):
-    run = run_config(args.config, args.output, resume=args.resume, progress=args.progress)
+    run = run_config(args.config, args.output, resume=args.resume, progress=args.progress, preset=args.preset)
     print(format_report(run_report(run)))
     print(f"run file: {run.path}")
 
@@ -159,7 +165,7 @@ def _campaign(args):
     from granular_slip.campaign import run_campaign
 
     done = run_campaign(args.preset, root=args.data, jobs=args.jobs, scheduler=args.scheduler,
-                        progress=args.progress)
+                        progress=args.progress, only=args.only)
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
 
 
@@ -199,6 +205,9 @@ def build_parser():
     run.add_argument("config", metavar="CONFIG", help="the TOML configuration")
     run.add_argument("-o", "--output", required=True, metavar="RUN.h5", help="the run file to write")
     run.add_argument("--resume", action="store_true", help="continue from RUN.h5.checkpoint")
+    run.add_argument("--preset", choices=tuple(SOLVER_PRESETS),
+                     help="solver preset replacing the file's dt, theta, tolerance and sweep cap "
+                          "(measured cost and error: bench/RESULTS.md)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="show a progress bar (default: only on a terminal)")
     run.set_defaults(handler=_run)
@@ -226,6 +235,8 @@ def build_parser():
     campaign.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler instead")
     campaign.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")
     campaign.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
+    campaign.add_argument("--only", nargs="+", metavar="NAME",
+                          help="run only these runs (file stems in data/configs/PRESET/)")
     campaign.set_defaults(handler=_campaign)
 
     fit = commands.add_parser("fit", help="fit v_slip/(gamma_dot d) = A (r/(1-r))^B to a campaign's runs")

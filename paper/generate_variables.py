@@ -1,4 +1,4 @@
-"""Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md.
+"""Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md.
 
     python paper/generate_variables.py
 
@@ -27,6 +27,7 @@ from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HST
 from granular_slip.campaign import PRESETS, preset_configs, read_rows  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
+from granular_slip.presets import SOLVER_PRESETS  # noqa: E402
 from granular_slip.sampling import WallSlip  # noqa: E402
 
 #: The letter's claims, as it states them (its slip-law fits are in LETTER_SLIP_LAWS).
@@ -72,6 +73,11 @@ def interval(pair, digits=3):
 def percent(value):
     """A fraction as a percentage, "12 %"."""
     return NOT_AVAILABLE if value is None or not math.isfinite(value) else f"{100 * value:.0f} %"
+
+
+def small_percent(value):
+    """A fraction as a percentage with two significant digits, "0.17 %"."""
+    return NOT_AVAILABLE if value is None or not math.isfinite(value) else f"{number(100 * value, 2)} %"
 
 
 def _steady(rows):
@@ -294,6 +300,34 @@ def fig1_markdown(has_hstop, v):
             "bisection brackets; line: the fitted law.\n```\n")
 
 
+def presets_markdown():
+    """The solver presets with their measured cost and errors (data/processed/convergence/steady_front.json)."""
+    source = paths.PROCESSED / "convergence" / "steady_front.json"
+    if not source.exists():
+        return "```{note}\nNo speed/accuracy front yet: run `bench/steady_front.py`.\n```\n"
+    study = json.loads(source.read_text())
+    settings = study["summary"]["settings"]
+    observables = ("slip_number", "mu_w", "phi_bulk", "syy_over_sxx_bulk")
+    header = ("| preset | dt √(g/d) | tolerance | wall s per simulated s | steps at the cap | mean overlap [d] | "
+              + " | ".join(f"error of {name}" for name in observables) + " |")
+    lines = [header, "|" + "---|" * (6 + len(observables))]
+    for preset, keys in SOLVER_PRESETS.items():
+        matches = [name for name, setting in study["settings"].items()
+                   if all(setting[key] == keys[key] for key in setting)]
+        entry = settings[matches[0]] if matches else None
+        if entry is None or "errors" not in entry:
+            lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']} | not measured |"
+                         + " |" * (2 + len(observables)))
+            continue
+        errors = " | ".join(f"{small_percent(entry['errors'][k]['error'])} ± "
+                            f"{small_percent(2 * entry['errors'][k]['uncertainty'])}" for k in observables)
+        lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']} "
+                     f"| {number(entry['wall_s_per_simulated_s']['mean'])} "
+                     f"| {small_percent(entry['unconverged_fraction']['mean'])} | {number(entry['mean_overlap_d']['mean'], 2)} "
+                     f"| {errors} |")
+    return "\n".join(lines) + "\n"
+
+
 def _write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -306,6 +340,7 @@ def main():
     _write(paths.VARIABLES_JSON, json.dumps({**strings, "raw": raw}, indent=1, sort_keys=True) + "\n")
     _write(paths.TABLE_MD, table_markdown(strings))
     _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
+    _write(paths.GENERATED / "presets.md", presets_markdown())
     return 0
 
 

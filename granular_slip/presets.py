@@ -1,0 +1,56 @@
+"""Named solver settings chosen on the measured speed/accuracy front (issue 5).
+
+Each preset fixes the [solver] keys that trade speed for accuracy: the scaled
+time step dt sqrt(g / d_p), the theta of the Moreau-Jean scheme, the
+Gauss-Seidel tolerance (LMGC90's 'Quad' norm) and the sweep cap. The front they
+were chosen on is ``data/processed/convergence/steady_front.json``
+(``bench/steady_front.py``; table in ``bench/RESULTS.md``, figure
+``figures/tradeoff.py``). On it, the window averages of the letter's
+observables scatter chaotically by tens of percent from run to run, which
+hides every solver effect at that precision, so the presets are chosen on what
+is resolved, under three rules: at most 0.5 % of the steps at the sweep cap,
+mean interpenetration below 1e-3 d, and dt sqrt(g/d) <= 0.01 (at 0.02 a grain
+faster than about 11 sqrt(g d) trips the runaway guard, as the developed base
+case does; 0.03 and 0.04 trip it on the front's first step).
+
+* ``fast``: tolerance 1e-3, the cheapest setting that keeps some hundreds of
+  sweeps per step (tolerance 1e-2 stops after ~80, fewer than the 200-sweep cap
+  under which LMGC90 chutes accelerate artificially);
+* ``default``: tolerance 1e-4, LMGC90's usual criterion;
+* ``accurate``: tolerance 1e-5, the tightest that leaves fewer than 0.5 % of
+  the steps at the cap (1e-6 leaves about 3 %).
+"""
+from granular_slip.config import ConfigError, RunConfig
+
+#: name: the [solver] keys it sets (the criterion stays the configuration's).
+SOLVER_PRESETS = {
+    "fast": {"dt_scaled": 0.01, "theta": 0.5, "tolerance": 1e-3, "max_iterations": 20000},
+    "default": {"dt_scaled": 0.01, "theta": 0.5, "tolerance": 1e-4, "max_iterations": 20000},
+    "accurate": {"dt_scaled": 0.01, "theta": 0.5, "tolerance": 1e-5, "max_iterations": 50000},
+}
+
+
+def with_solver_preset(config, name):
+    """``config`` with the [solver] keys of the preset ``name`` (dt given as dt_scaled).
+
+    Parameters
+    ----------
+    config : RunConfig
+    name : str
+        A key of :data:`SOLVER_PRESETS`.
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ConfigError
+        If ``name`` is not a preset.
+    """
+    if name not in SOLVER_PRESETS:
+        raise ConfigError(f"preset must be one of {', '.join(SOLVER_PRESETS)}, got {name!r}")
+    data = config.to_dict()
+    solver = {key: value for key, value in data["solver"].items() if key not in ("dt", "dt_scaled")}
+    data["solver"] = {**solver, **SOLVER_PRESETS[name]}
+    return RunConfig.from_dict(data)
