@@ -6,12 +6,13 @@ Gauss-Seidel tolerance (LMGC90's 'Quad' norm) and the sweep cap. The front they
 were chosen on is ``data/processed/convergence/steady_front.json``
 (``bench/steady_front.py``; table in ``bench/RESULTS.md``, figure
 ``figures/tradeoff.py``). On it, the window averages of the letter's
-observables scatter chaotically by tens of percent from run to run, which
-hides every solver effect at that precision, so the presets are chosen on what
-is resolved, under three rules: at most 0.5 % of the steps at the sweep cap,
-mean interpenetration below 1e-3 d, and dt sqrt(g/d) <= 0.01 (at 0.02 a grain
-faster than about 11 sqrt(g d) trips the runaway guard, as the developed base
-case does; 0.03 and 0.04 trip it on the front's first step).
+observables scatter chaotically from run to run (the slip number by ~30 %,
+mu_w by ~2.5 %), more than any trend with the tolerance, so the presets are
+chosen on what is resolved, under three rules: at most 0.5 % of the steps at
+the sweep cap, mean interpenetration below 1e-3 d, and dt sqrt(g/d) <= 0.01
+(at 0.02 a grain faster than about 11 sqrt(g d) trips the runaway guard, as
+the developed base case does; 0.03 and 0.04 trip it on the front's first
+step).
 
 * ``fast``: tolerance 1e-3, the cheapest setting that keeps some hundreds of
   sweeps per step (tolerance 1e-2 stops after ~80, fewer than the 200-sweep cap

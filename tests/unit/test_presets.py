@@ -40,7 +40,8 @@ def front_entry(name):
 def test_every_preset_was_measured_on_the_front_and_converges(name):
     entry = front_entry(name)
     assert "failed" not in entry and entry["replicas"] >= 2
-    assert not any(error["resolved"] for error in entry["errors"].values())
+    assert set(entry["errors"]) >= {"slip_number", "mu_w", "phi_bulk", "syy_over_sxx_bulk"}
+    assert SOLVER_PRESETS[name]["dt_scaled"] <= 0.01  # the runaway guard's bound on developed flows
     # a preset may leave a few steps at the sweep cap (tolerance 1e-5 stalls on 0.1-0.3 % of them),
     # not more; and it keeps the interpenetration far below 1 % d
     assert entry["unconverged_fraction"]["mean"] < 0.005
