@@ -307,21 +307,23 @@ def presets_markdown():
         return "```{note}\nNo speed/accuracy front yet: run `bench/steady_front.py`.\n```\n"
     study = json.loads(source.read_text())
     settings = study["summary"]["settings"]
-    observables = ("slip_number", "mu_w", "phi_bulk", "syy_over_sxx_bulk")
+    labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "mu_w": "μ<sub>w</sub>", "phi_bulk": "bulk φ",
+              "syy_over_sxx_bulk": "bulk σ<sub>yy</sub>/σ<sub>xx</sub>"}
+    observables = tuple(labels)
     header = ("| preset | dt √(g/d) | tolerance | wall s per simulated s | steps at the cap | mean overlap [d] | "
-              + " | ".join(f"error of {name}" for name in observables) + " |")
+              + " | ".join(f"error of {labels[name]} ± 2σ" for name in observables) + " |")
     lines = [header, "|" + "---|" * (6 + len(observables))]
     for preset, keys in SOLVER_PRESETS.items():
         matches = [name for name, setting in study["settings"].items()
                    if all(setting[key] == keys[key] for key in setting)]
         entry = settings[matches[0]] if matches else None
         if entry is None or "errors" not in entry:
-            lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']} | not measured |"
+            lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} | not measured |"
                          + " |" * (2 + len(observables)))
             continue
         errors = " | ".join(f"{small_percent(entry['errors'][k]['error'])} ± "
                             f"{small_percent(2 * entry['errors'][k]['uncertainty'])}" for k in observables)
-        lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']} "
+        lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} "
                      f"| {number(entry['wall_s_per_simulated_s']['mean'])} "
                      f"| {small_percent(entry['unconverged_fraction']['mean'])} | {number(entry['mean_overlap_d']['mean'], 2)} "
                      f"| {errors} |")
