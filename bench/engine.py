@@ -71,8 +71,14 @@ def persistent_bytes(sim):
 
 
 def chute_config(n_bodies):
+    """The benchmark chute sized for about ``n_bodies`` grains (L from LENGTH)."""
     length = LENGTH.get(n_bodies, round(math.sqrt(n_bodies * 1.6)))
-    height = n_bodies * (math.pi / 4) / (0.80 * length)
+    return benchmark_chute(n_bodies * (math.pi / 4) / (0.80 * length), length)
+
+
+def benchmark_chute(height, length):
+    """The benchmark chute (elongated pentagons, ANGLE, mu_pw = 0.8, mu_p = 0.3) of depth
+    ``height`` and length ``length`` [d]."""
     return RunConfig.from_dict({
         "particles": {"shape": "elongated", "elliptic_factor": 1.5, "friction": 0.3},
         "base": {"friction": 0.8},

@@ -24,9 +24,8 @@ import platform
 import sys
 import time
 
-from engine import ANGLE, measure, run_c_reference
+from engine import ANGLE, benchmark_chute, measure, run_c_reference
 from granular_slip.chute import DEPOSIT_SOLID_FRACTION, chute_simulation, tilted_gravity
-from granular_slip.config import RunConfig
 from granular_slip.solver import SolverSettings
 
 #: Depth of the width series [d] and length of the depth series [d].
@@ -37,17 +36,6 @@ DEPTHS = (10.0, 20.0, 40.0, 80.0)
 #: Preparation stages: (tolerance, sweep cap, simulated seconds or steps).
 PREPARATION = ((1e-2, 2000, 0.2), (1e-3, 5000, 0.05))
 FINAL_STEPS = 100
-
-
-def config_for(height, length):
-    """The benchmark chute with the given depth and length [d]."""
-    return RunConfig.from_dict({
-        "particles": {"shape": "elongated", "elliptic_factor": 1.5, "friction": 0.3},
-        "base": {"friction": 0.8},
-        "chute": {"angle_deg": ANGLE, "height": height, "length": length},
-        "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
-        "run": {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1},
-    })
 
 
 def flowing_checkpoint(config):
@@ -67,7 +55,7 @@ def flowing_checkpoint(config):
 
 def measure_size(height, length, n_steps):
     """One record: the engine benchmark's measurement with the default settings."""
-    config = config_for(height, length)
+    config = benchmark_chute(height, length)
     tic = time.perf_counter()
     checkpoint = flowing_checkpoint(config)
     preparation = time.perf_counter() - tic

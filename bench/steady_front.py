@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine import CACHE, prepared_flow
+from engine import CACHE, benchmark_chute, prepared_flow
 from granular_slip.chute import chute_simulation
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
@@ -79,14 +79,8 @@ PERTURBATION_D = 1e-9
 
 
 def front_config():
-    """The chute of the study (see the module docstring)."""
-    return RunConfig.from_dict({
-        "particles": {"shape": "elongated", "elliptic_factor": 1.5, "friction": 0.3},
-        "base": {"friction": 0.8},
-        "chute": {"angle_deg": 29.0, "height": 30.0, "length": 20.0},
-        "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
-        "run": {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1},
-    })
+    """The chute of the study: the benchmark chute at H = 30 d, L = 20 d."""
+    return benchmark_chute(30.0, 20.0)
 
 
 def bulk_median(profiles, values):
