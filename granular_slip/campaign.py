@@ -31,7 +31,7 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
-from granular_slip.config import TIME_KEYS, RunConfig, load_config
+from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
 
 #: Columns of runs.csv: the parameters of the run, then its results.
@@ -68,9 +68,9 @@ PAPER_BASE = {
 def _gravity_variation(base, gravity):
     """Gravity changed, and every time of [run] scaled by sqrt(g0 / g): the same run in units of
     d_p, sqrt(d_p / g) and rho_p, at the same cost in steps."""
-    factor = math.sqrt(base["chute"].get("gravity", 9.81) / gravity)
+    config = RunConfig.from_dict(base)
     return {"chute": {"gravity": gravity},
-            "run": {key: factor * value for key, value in base["run"].items() if key in TIME_KEYS}}
+            "run": config.run.times_scaled(math.sqrt(config.chute.gravity / gravity))}
 
 
 def _paper_variations():
