@@ -18,7 +18,7 @@ import sys
 
 import common
 import paths
-from granular_slip.presets import SOLVER_PRESETS
+from granular_slip.presets import SOLVER_PRESETS, measured_setting
 
 FRONT = paths.PROCESSED / "convergence" / "steady_front.json"
 SHORT = paths.PROCESSED / "convergence" / "short_horizon.json"
@@ -31,13 +31,8 @@ FLOOR = 1e-9
 
 
 def preset_settings(study):
-    """Names of the front's settings that the presets use, by preset."""
-    found = {}
-    for preset, keys in SOLVER_PRESETS.items():
-        for name, setting in study["settings"].items():
-            if all(setting[key] == keys[key] for key in setting):
-                found[name] = preset
-    return found
+    """Names of the front's settings that the presets use, by setting name."""
+    return {measured_setting(study, preset): preset for preset in SOLVER_PRESETS}
 
 
 def draw_front(axes, study):

@@ -55,3 +55,13 @@ def with_solver_preset(config, name):
     solver = {key: value for key, value in data["solver"].items() if key not in ("dt", "dt_scaled")}
     data["solver"] = {**solver, **SOLVER_PRESETS[name]}
     return RunConfig.from_dict(data)
+
+
+def measured_setting(study, name):
+    """The name of the setting of a front study (``bench/steady_front.py`` output) that has
+    exactly the [solver] keys of the preset ``name``, or None if the front did not measure it."""
+    keys = SOLVER_PRESETS[name]
+    for setting, values in study["settings"].items():
+        if values == {key: keys[key] for key in values}:
+            return setting
+    return None

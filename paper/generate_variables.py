@@ -27,7 +27,7 @@ from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HST
 from granular_slip.campaign import PRESETS, preset_configs, read_rows  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
-from granular_slip.presets import SOLVER_PRESETS  # noqa: E402
+from granular_slip.presets import SOLVER_PRESETS, measured_setting  # noqa: E402
 from granular_slip.sampling import WallSlip  # noqa: E402
 
 #: The letter's claims, as it states them (its slip-law fits are in LETTER_SLIP_LAWS).
@@ -314,9 +314,8 @@ def presets_markdown():
               + " | ".join(f"error of {labels[name]} ± 2σ" for name in observables) + " |")
     lines = [header, "|" + "---|" * (6 + len(observables))]
     for preset, keys in SOLVER_PRESETS.items():
-        matches = [name for name, setting in study["settings"].items()
-                   if all(setting[key] == keys[key] for key in setting)]
-        entry = settings[matches[0]] if matches else None
+        measured = measured_setting(study, preset)
+        entry = settings.get(measured)
         if entry is None or "errors" not in entry:
             lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} | not measured |"
                          + " |" * (2 + len(observables)))

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from granular_slip.config import ConfigError, RunConfig
-from granular_slip.presets import SOLVER_PRESETS, with_solver_preset
+from granular_slip.presets import SOLVER_PRESETS, measured_setting, with_solver_preset
 
 FRONT = Path(__file__).resolve().parents[2] / "data" / "processed" / "convergence" / "steady_front.json"
 BASE = {"run": {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1},
@@ -30,10 +30,9 @@ def test_an_unknown_preset_is_named_with_the_choices():
 
 def front_entry(name):
     study = json.loads(FRONT.read_text())
-    keys = SOLVER_PRESETS[name]
-    matches = [s for s, setting in study["settings"].items() if all(setting[k] == keys[k] for k in setting)]
-    assert matches, f"preset {name} was not measured on the front ({FRONT})"
-    return study["summary"]["settings"][matches[0]]
+    setting = measured_setting(study, name)
+    assert setting is not None, f"preset {name} was not measured on the front ({FRONT})"
+    return study["summary"]["settings"][setting]
 
 
 @pytest.mark.parametrize("name", sorted(SOLVER_PRESETS))
