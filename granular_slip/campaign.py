@@ -33,6 +33,7 @@ from tqdm import tqdm
 from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
+from granular_slip.presets import SOLVER_PRESETS
 
 #: Columns of runs.csv: the parameters of the run, then its results.
 PARAMETER_COLUMNS = ("name", "run_id", "shape", "elliptic_factor", "mu_pw", "mu_p", "angle_deg", "height",
@@ -51,15 +52,22 @@ class Preset:
     variations: tuple
 
 
-#: Base configuration of the letter's campaign (every variation changes some of it). The flow
-#: time: the base case, run 4 s first (data/processed/probes/base_4s), was still accelerating,
-#: its mean velocity relaxing with a time constant of about 2 s towards ~1 m/s; 10 s with the
-#: last 3 s averaged leaves it a few percent of drift in the window.
+#: Base configuration of the letter's campaign (every variation changes some of it).
+#:
+#: * Flow time: the base case, run 4 s first (data/processed/probes/base_4s), was still
+#:   accelerating, its mean velocity relaxing with a time constant of about 2 s towards ~1 m/s;
+#:   10 s with the last 3 s averaged leaves it a few percent of drift in the window.
+#: * Cell and solver: a 20 d cell and the ``fast`` solver preset (tolerance 1e-3). The 40 d cell
+#:   at tolerance 1e-4 costs 1.8 core-hours per H = 30 d run (data/processed/probes/base_L40_tol1e-4),
+#:   which puts the 41 runs out of reach; the 20 d cell halves the bodies, and on the
+#:   convergence front (issue 5) tolerance 1e-3 costs half of 1e-4 with no trend of the slip
+#:   number, phi or the stress ratio beyond the run-to-run scatter. The base case is run both ways
+#:   and compared in data/README.md, so the choice is a measurement, not an assumption.
 PAPER_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5},
     "base": {"friction": 0.8},
-    "chute": {"angle_deg": 29.0, "height": 30.0, "length": 40.0},
-    "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+    "chute": {"angle_deg": 29.0, "height": 30.0, "length": 20.0},
+    "solver": dict(SOLVER_PRESETS["fast"]),
     "run": {"duration": 10.0, "settle_duration": 0.5, "averaging_window": 3.0,
             "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
 }
