@@ -25,6 +25,7 @@ from pathlib import Path
 from granular_slip import SimulationError, __version__
 from granular_slip.chute_run import ChuteRun, checkpoint_path
 from granular_slip.config import ConfigError, load_config
+from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
 from granular_slip.presets import SOLVER_PRESETS, with_solver_preset
 from granular_slip.io.vtk import export_vtk, render_png
@@ -176,6 +177,11 @@ def _fit(args):
     if not table:
         raise CommandError(f"no processed runs in {Path(args.data) / 'processed' / args.preset / 'runs.csv'}: "
                            f"run 'granular-slip campaign {args.preset}' first", 2)
+    if args.output:
+        with atomic_write(args.output) as temporary:
+            Path(temporary).write_text(json.dumps(json_ready(table), allow_nan=False, indent=1) + "\n")
+        print(f"fit written to {args.output}")
+        return
     if args.json:
         print(json.dumps(json_ready(table), allow_nan=False))
         return
@@ -243,6 +249,7 @@ def build_parser():
     fit.add_argument("--preset", default="paper", help="campaign whose processed runs to fit (default paper)")
     fit.add_argument("--data", default="data", metavar="DIR")
     fit.add_argument("--json", action="store_true", help="print one JSON object")
+    fit.add_argument("-o", "--output", metavar="FIT.json", help="write the JSON object to this file (atomically)")
     fit.set_defaults(handler=_fit)
 
     hstop = commands.add_parser("hstop", help="bracket h_stop(theta) by bisection on the bed height")

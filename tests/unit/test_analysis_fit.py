@@ -1,5 +1,6 @@
 """The slip-law fit: recovery of known (A, B), bootstrap intervals, run selection, bad input."""
 import doctest
+import json
 import math
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from granular_slip.analysis import fit as module_under_test
 from granular_slip.analysis.fit import (fit_runs, fit_slip_law, fit_table, partition_runs, slip_law)
 from granular_slip.campaign import PARAMETER_COLUMNS, RESULT_COLUMNS, write_rows
+from granular_slip.cli import main
 
 A_TRUE, B_TRUE = 2.2, 0.42
 
@@ -150,6 +152,21 @@ def test_fit_table_by_shape_and_factor(tmp_path):
     assert all(math.isfinite(v) for entry in table.values() if entry["A"] is not None for v in entry["B_ci"])
     with pytest.raises(ValueError, match="unknown preset"):
         fit_table(tmp_path, "nonsense")
+
+
+def test_command_line_prints_and_writes_the_table(tmp_path, capsys):
+    directory = tmp_path / "processed" / "paper"
+    directory.mkdir(parents=True)
+    write_rows(directory / "runs.csv", _rows())
+    assert main(["fit", "--data", str(tmp_path), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert (printed["elongated"]["A"], printed["elongated"]["B"]) == pytest.approx((2.2, 0.42), abs=1e-8)
+    assert (printed["regular"]["A"], printed["regular"]["B"]) == pytest.approx((4.23, 0.33), abs=1e-8)
+    output = tmp_path / "fit.json"
+    assert main(["fit", "--data", str(tmp_path), "--output", str(output)]) == 0
+    assert json.loads(output.read_text()) == printed
+    assert main(["fit", "--data", str(tmp_path / "nowhere")]) == 2
+    assert "run 'granular-slip campaign paper' first" in capsys.readouterr().err
 
 
 def test_docstring_examples_run():
