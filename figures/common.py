@@ -12,8 +12,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import paths
-from granular_slip.campaign import PRESETS, read_rows
-from granular_slip.config import RunConfig
+from granular_slip.analysis.scaling import diameter  # noqa: F401  (the figures' d of a run)
+from granular_slip.campaign import base_columns, read_rows
 from granular_slip.io.atomic import atomic_write
 
 matplotlib.rcParams.update(matplotlib.rc_params_from_file(str(paths.MATPLOTLIBRC), fail_on_error=True))
@@ -38,17 +38,8 @@ def runs():
 
 
 def base_case():
-    """The columns of runs.csv that the preset's base configuration fixes (the letter's base case).
-
-    Returns
-    -------
-    dict
-        shape, elliptic_factor, mu_pw, angle_deg, height, gravity, density.
-    """
-    config = RunConfig.from_dict(PRESETS[paths.preset()].base)
-    return {"shape": config.particles.shape, "elliptic_factor": config.particles.elliptic_factor,
-            "mu_pw": config.base.friction, "angle_deg": config.chute.angle_deg, "height": config.chute.height,
-            "gravity": config.chute.gravity, "density": config.particles.density}
+    """The columns of runs.csv that the preset's base configuration fixes (see campaign.base_columns)."""
+    return base_columns(paths.preset())
 
 
 def matching(rows, **values):
@@ -56,11 +47,6 @@ def matching(rows, **values):
     def equal(a, b):
         return math.isclose(a, b, rel_tol=1e-9) if isinstance(a, float) and isinstance(b, float) else a == b
     return [row for row in rows if all(equal(row[key], value) for key, value in values.items())]
-
-
-def diameter(row):
-    """Mean diameter d of a run [m], from its bed height in metres and in diameters."""
-    return row["bed_height"] / row["bed_height_over_d"]
 
 
 def profiles(row):

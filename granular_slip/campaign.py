@@ -97,7 +97,7 @@ def _paper_variations():
 
 
 def _quick_variations():
-    mu_pw = (0.65, 0.7, 0.8, 0.9, 1.05)
+    mu_pw = (0.63, 0.7, 0.8)
     return tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
                  for shape, factor in (("elongated", 1.5), ("regular", 1.0)) for m in mu_pw)
 
@@ -109,14 +109,14 @@ PRESETS = {
         variations=_paper_variations(),
     ),
     "quick": Preset(
-        description="a small cell (H = 20 d, L = 10 d, theta = 30 deg), short windows, five mu_pw per shape",
+        description="a small cell (H = 20 d, L = 10 d), 7 s of flow, the three lowest-friction mu_pw per shape",
         base={
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
-            "chute": {"angle_deg": 30.0, "height": 20.0, "length": 10.0},
-            "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
-            "run": {"duration": 2.0, "settle_duration": 0.3, "averaging_window": 0.8,
-                    "sampling_interval": 0.005, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
+            "chute": {"angle_deg": 29.0, "height": 20.0, "length": 10.0},
+            "solver": dict(SOLVER_PRESETS["fast"]),
+            "run": {"duration": 7.0, "settle_duration": 0.3, "averaging_window": 2.0,
+                    "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },
         variations=_quick_variations(),
     ),
@@ -145,6 +145,20 @@ def preset_configs(preset):
         config = RunConfig.from_dict(_merge(spec.base, change))
         configs[run_name(config)] = config
     return configs
+
+
+def base_columns(preset):
+    """The columns of runs.csv that the preset's base configuration fixes (the letter's base case).
+
+    Returns
+    -------
+    dict
+        shape, elliptic_factor, mu_pw, angle_deg, height, gravity, density.
+    """
+    config = RunConfig.from_dict(PRESETS[preset].base)
+    return {"shape": config.particles.shape, "elliptic_factor": config.particles.elliptic_factor,
+            "mu_pw": config.base.friction, "angle_deg": config.chute.angle_deg, "height": config.chute.height,
+            "gravity": config.chute.gravity, "density": config.particles.density}
 
 
 def write_configs(preset, directory):

@@ -24,7 +24,8 @@ from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import CONFIDENCE, LETTER_SLIP_LAWS, exclusion_reason, fit_table  # noqa: E402
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
-from granular_slip.campaign import PRESETS, preset_configs, read_rows  # noqa: E402
+from granular_slip.analysis.scaling import dimensionless_wall, scaling_family  # noqa: E402
+from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
 from granular_slip.presets import SOLVER_PRESETS, measured_setting  # noqa: E402
@@ -329,6 +330,27 @@ def presets_markdown():
     return "\n".join(lines) + "\n"
 
 
+def scaling_markdown(rows, base):
+    """The runs at other g and rho_p beside the base case, in units of d, sqrt(d / g) and rho_p."""
+    centre, others = scaling_family(rows, base)
+    if centre is None or not others:
+        return ("```{note}\nNo g or ρ_p variation of the base case in this preset yet: the scaling is shown "
+                "when `data/processed/<preset>/runs.csv` holds the base case and one of them.\n```\n")
+    labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "v_slip": "v<sub>slip</sub>/√(gd)",
+              "gamma_dot_wall": "γ̇<sub>w</sub>√(d/g)", "inertial_number_wall": "I<sub>w</sub>", "mu_w": "μ<sub>w</sub>",
+              "pressure_wall": "σ<sub>w</sub>/(ρ<sub>p</sub> g d)"}
+    lines = ["| g [m/s²] | ρ<sub>p</sub> [kg/m³] | steady, flowing | " + " | ".join(labels.values()) + " |",
+             "|" + "---|" * (3 + len(labels))]
+    reference = dimensionless_wall(centre)
+    for row in [centre, *others]:
+        values = dimensionless_wall(row)
+        cells = [number(values[key]) if row is centre else
+                 f"{number(values[key])} ({values[key] / reference[key] - 1:+.0%})" for key in labels]
+        lines.append(f"| {number(row['gravity'])} | {number(row['density'])} | "
+                     f"{'yes' if row['steady'] is True and row['flowing'] is True else 'no'} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n\nIn brackets: the difference from the base case (first row).\n"
+
+
 def _write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -342,6 +364,7 @@ def main():
     _write(paths.TABLE_MD, table_markdown(strings))
     _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
     _write(paths.GENERATED / "presets.md", presets_markdown())
+    _write(paths.GENERATED / "scaling.md", scaling_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())))
     return 0
 
 

@@ -1,0 +1,83 @@
+"""The gravity and density scaling of the letter: runs at other g and rho_p against the base case.
+
+Reads data/processed/<preset>/runs.csv and profiles/*.npz; writes
+figures/out/scaling_collapse.png and .pdf. Runs: the preset's base case and
+every run that differs from it only in g or rho_p
+(granular_slip.analysis.scaling). In units of d_p, sqrt(d_p / g) and rho_p
+they should fall on one curve up to the run-to-run scatter of a chaotic flow.
+Panels: (a) v_x / sqrt(g d) against y / d; (b) sigma_yy / (rho_p g d) against
+y / d with the hydrostatic line phi_bulk cos(theta) (H - y) / d; (c) the
+dimensionless wall quantities of each run divided by the base case's.
+"""
+import math
+import sys
+
+import numpy as np
+
+import common
+from granular_slip.analysis.scaling import WALL_DIMENSIONS, dimensionless_wall, scaling_family
+
+STEM = "scaling_collapse"
+LABELS = {"slip_number": r"$v_{slip}/(\dot\gamma_w d)$", "v_slip": r"$v_{slip}/\sqrt{gd}$",
+          "gamma_dot_wall": r"$\dot\gamma_w\sqrt{d/g}$", "inertial_number_wall": r"$I_w$", "mu_w": r"$\mu_w$",
+          "pressure_wall": r"$\sigma_w/(\rho_p g d)$"}
+
+
+def main():
+    case = common.base_case()
+    all_rows = common.runs()
+    base, others = scaling_family(all_rows, case)
+    figure = common.new_figure(width=6.9, height=2.7)
+    velocity, normal, wall = figure.subplots(1, 3)
+    for k, row in enumerate(([base] if base else []) + others):
+        profile = common.profiles(row)
+        if profile is None:
+            continue
+        d, g, rho = common.diameter(row), row["gravity"], row["density"]
+        inside = (profile["y"] < row["bed_height"]) & (profile["solid_fraction"] > 0)
+        height = profile["y"][inside] / d
+        steady = common.is_steady(row)
+        style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=f"C{k}")
+        label = f"g = {g:g} m/s², ρ_p = {rho:g} kg/m³" + ("" if steady else common.EXCLUDED_MARK)
+        velocity.plot(profile["velocity"][inside, 0] / math.sqrt(g * d), height, label=label, **style)
+        normal.plot(profile["stress"][inside, 1, 1] / (rho * g * d), height, **style)
+    if base is not None and common.profiles(base) is not None:
+        phi = common.profiles(base)["solid_fraction"]
+        h = base["bed_height_over_d"]
+        y = np.linspace(0.0, h, 50)
+        normal.plot(float(np.median(phi[phi > 0])) * math.cos(math.radians(case["angle_deg"])) * (h - y), y, ":",
+                    color="black", linewidth=0.7, label="hydrostatic")
+        normal.legend(loc="upper right")
+    if base is not None and others:
+        _wall_ratios(wall, base, others)
+    velocity.set_xlabel(r"$v_x / \sqrt{g d_p}$")
+    normal.set_xlabel(r"$\sigma_{yy} / (\rho_p g d_p)$")
+    for axis in (velocity, normal):
+        axis.set_ylabel(r"$y / d_p$")
+    if base or others:
+        figure.legend(*velocity.get_legend_handles_labels(), loc="outside upper center", ncol=3)
+    what = (f"base case and {len(others)} runs at other g or rho_p" if others
+            else "no run at another g or rho_p in this preset yet")
+    common.annotate(figure, all_rows, what + common.EXCLUDED_NOTE)
+    common.save(figure, STEM)
+    return 0
+
+
+def _wall_ratios(axis, base, others):
+    """Each run's dimensionless wall quantities divided by the base case's, one group per quantity."""
+    reference = dimensionless_wall(base)
+    width = 0.8 / len(others)
+    for k, row in enumerate(others):
+        values = dimensionless_wall(row)
+        ratios = [values[key] / reference[key] for key in WALL_DIMENSIONS]
+        style = {} if common.is_steady(row) else {"hatch": "///", "fill": False}
+        axis.bar(np.arange(len(WALL_DIMENSIONS)) + (k - (len(others) - 1) / 2) * width, ratios, width,
+                 color=f"C{k + 1}", edgecolor=f"C{k + 1}", **style)
+    axis.axhline(1.0, color="black", linewidth=0.5)
+    axis.set_xticks(np.arange(len(WALL_DIMENSIONS)), [LABELS[key] for key in WALL_DIMENSIONS], rotation=35,
+                    fontsize=5)
+    axis.set_ylabel("run / base case")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
