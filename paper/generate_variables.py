@@ -24,7 +24,8 @@ from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import CONFIDENCE, LETTER_SLIP_LAWS, exclusion_reason, fit_table  # noqa: E402
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
-from granular_slip.analysis.scaling import dimensionless_wall, scaling_family  # noqa: E402
+from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
+from granular_slip.analysis.shear import SURFACE_BAND, WALL_BAND, shear_rate_exponent  # noqa: E402
 from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
@@ -92,9 +93,8 @@ def _profile_band_means(rows, names):
         path = paths.profile_npz(row["name"])
         if not path.exists():
             continue
-        d = row["bed_height"] / row["bed_height_over_d"]
         with np.load(path) as data:
-            y = data["y"] / d
+            y = data["y"] / diameter(row)
             band = (y >= NEAR_WALL[0]) & (y <= NEAR_WALL[1])
             for name in names:
                 values = data[name][band]
@@ -102,6 +102,19 @@ def _profile_band_means(rows, names):
                 if values.size:
                     means[name].append(float(np.mean(values)))
     return means
+
+
+def _shear_exponents(rows):
+    """Per run with profiles, the exponent n of gamma_dot ~ (h - y)^n (granular_slip.analysis.shear)."""
+    exponents = []
+    for row in rows:
+        path = paths.profile_npz(row["name"])
+        if not path.exists():
+            continue
+        with np.load(path) as data:
+            fit = shear_rate_exponent(data["y"] / diameter(row), data["solid_fraction"], data["shear_rate"])
+        exponents.append(fit.exponent)
+    return exponents
 
 
 def _fit_variables(table, shape):
@@ -247,6 +260,11 @@ def variables():
         out[f"{name}_median"] = number(float(np.median(values)) if values else None)
         out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
         raw[name] = values
+    exponents = _shear_exponents(steady)
+    out["shear_exponent_median"] = number(float(np.median(exponents)) if exponents else None, 2)
+    out["shear_exponent_range"] = interval((min(exponents), max(exponents)) if exponents else None, 2)
+    out["shear_wall_band"], out["shear_surface_band"] = number(WALL_BAND), number(SURFACE_BAND)
+    raw["shear_exponents"] = exponents
     out.update(_claim_verdicts(rolling, raw, inertial))
     hours = sum(row["wall_seconds"] for row in rows) / 3600
     out["wall_hours"] = number(hours, 2)
@@ -280,6 +298,10 @@ def table_markdown(v):
          "rather strong deviation from 1", f"median {v['syy_over_sxx_median']}, runs {v['syy_over_sxx_range']}"),
         (f"σ<sub>xy</sub>/σ<sub>yx</sub>, y ∈ [{v['near_wall_low']}, {v['near_wall_high']}] d",
          "deviates only slightly from 1", f"median {v['sxy_over_syx_median']}, runs {v['sxy_over_syx_range']}"),
+        ("shear-rate exponent n, γ̇ ∝ (h − y)<sup>n</sup>", "\"(H − y)<sup>3/2</sup> behavior\" (Bagnold: n = 1/2, "
+         "velocity deficit ∝ (h − y)<sup>3/2</sup>)",
+         f"median {v['shear_exponent_median']}, runs {v['shear_exponent_range']} (fit over "
+         f"[{v['shear_wall_band']} d, h − {v['shear_surface_band']} d])"),
         ("h<sub>stop</sub> law θ<sub>1</sub>, θ<sub>2</sub>, L", "curve shown, no fit given", v["hstop_fit"]),
         ("simulations", f"more than {v['letter_n_simulations']}, up to {v['letter_max_particles']} particles",
          f"{v['n_runs']} runs ({v['n_steady']} steady and flowing), up to {v['max_bodies']} particles"),

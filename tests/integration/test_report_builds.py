@@ -59,10 +59,14 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         assert variables[f"fit_{shape}"] in pages["comparison"]
         assert variables[f"verdict_{shape}"] in pages["comparison"]
     assert f"{variables['n_runs']} finished runs of {variables['n_configurations']} configured" in pages["intro"]
+    steady = [row for row in read_rows(paths.runs_csv()) if row["steady"] is True and row["flowing"] is True]
+    with_profiles = [row for row in steady if paths.profile_npz(row["name"]).exists()]
+    assert len(variables["raw"]["shear_exponents"]) == len(with_profiles)
+    assert f"median {variables['shear_exponent_median']}, runs {variables['shear_exponent_range']}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()
     for name in pages:
         assert 'src="http' not in (html / f"{name}.html").read_text()
-    for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve"):
+    for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve", "scaling_collapse"):
         assert (html / "_images" / f"{figure}.png").exists()

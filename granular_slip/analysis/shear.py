@@ -1,0 +1,126 @@
+"""The shear-rate profile of a chute flow: its free surface and the exponent n of gamma_dot ~ (h - y)^n.
+
+For a steady chute flow of constant solid fraction and a local rheology
+mu(I), Bagnold's scaling gives gamma_dot proportional to (h - y)^(1/2) below a
+free surface at y = h, hence a velocity deficit v(h) - v(y) proportional to
+(h - y)^(3/2). The letter writes that the shear rate "has the typical
+(H - y)^(3/2) behavior"; we measure the exponent n of the shear rate itself
+(n = 1/2 is Bagnold's; n + 1 is the exponent of the velocity deficit).
+
+Protocol (all lengths in mean diameters d):
+
+* free surface h: where the solid fraction, coming down from the top, first
+  reaches half its bulk value (linear interpolation between slab centres); the
+  bulk value is the median over the slabs between 20 % and 60 % of h_top, the
+  highest slab holding grains;
+* fit: least squares of log gamma_dot against log(h - y) over the slabs with
+  ``wall_band`` <= y <= h - ``surface_band`` (defaults 3 d and 5 d: the layered
+  wall region where phi dips, and the dilute surface layer), every slab of
+  finite, positive shear rate.
+
+>>> import numpy as np
+>>> y = np.arange(0.5, 40.0)
+>>> phi = np.where(y < 30.0, 0.75, 0.0)
+>>> round(free_surface(y, phi), 3)
+30.0
+>>> fit = shear_rate_exponent(y, phi, 7.0 * np.clip(30.0 - y, 0.0, None) ** 0.5)
+>>> round(fit.exponent, 6), round(fit.prefactor, 6), fit.n_slabs
+(0.5, 7.0, 22)
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Slabs nearer the wall or the free surface than these (in d) are left out of the fit.
+WALL_BAND, SURFACE_BAND = 3.0, 5.0
+#: Fewest slabs a fit is made from.
+MIN_SLABS = 4
+
+
+@dataclass(frozen=True)
+class ShearRateFit:
+    """gamma_dot = prefactor (h - y)^exponent, y and h in d, gamma_dot in the profile's units.
+
+    Attributes
+    ----------
+    exponent, prefactor : float
+    surface : float
+        The free surface h [d].
+    n_slabs : int
+        Slabs fitted.
+    """
+
+    exponent: float
+    prefactor: float
+    surface: float
+    n_slabs: int
+
+
+def free_surface(y, solid_fraction):
+    """Height where the solid fraction first falls to half its bulk value, from the top.
+
+    Parameters
+    ----------
+    y : ndarray of shape (n_slabs,)
+        Slab centres, increasing [d].
+    solid_fraction : ndarray of shape (n_slabs,)
+
+    Returns
+    -------
+    float
+        h [d], in the units of ``y``.
+
+    Raises
+    ------
+    ValueError
+        No slab holds grains, or the shapes differ.
+    """
+    y, phi = np.asarray(y, dtype=np.float64), np.asarray(solid_fraction, dtype=np.float64)
+    if y.shape != phi.shape or y.ndim != 1:
+        raise ValueError(f"free_surface: y and solid_fraction must be 1-D of one length, got {y.shape}, {phi.shape}")
+    filled = np.flatnonzero(phi > 0)
+    if filled.size == 0:
+        raise ValueError("free_surface: no slab holds grains")
+    top = y[filled[-1]]
+    bulk = (y > 0.2 * top) & (y < 0.6 * top)
+    half = 0.5 * (float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max()))
+    above = np.flatnonzero((phi >= half) & (y <= top))
+    k = above[-1]
+    if k + 1 >= y.size:
+        return float(y[k])
+    return float(np.interp(half, [phi[k + 1], phi[k]], [y[k + 1], y[k]]))
+
+
+def shear_rate_exponent(y, solid_fraction, shear_rate, *, wall_band=WALL_BAND, surface_band=SURFACE_BAND):
+    """Fit gamma_dot = C (h - y)^n between the wall band and the surface band.
+
+    Parameters
+    ----------
+    y : ndarray of shape (n_slabs,)
+        Slab centres [d].
+    solid_fraction, shear_rate : ndarray of shape (n_slabs,)
+        Profiles (shear rate in any unit; NaN where undefined).
+    wall_band, surface_band : float
+        Slabs below ``wall_band`` or above ``h - surface_band`` are left out [d], >= 0.
+
+    Returns
+    -------
+    ShearRateFit
+
+    Raises
+    ------
+    ValueError
+        Negative bands, or fewer than :data:`MIN_SLABS` slabs to fit.
+    """
+    if not (wall_band >= 0 and surface_band >= 0):
+        raise ValueError(f"shear_rate_exponent: wall_band and surface_band must be >= 0 (diameters), "
+                         f"got {wall_band!r}, {surface_band!r}")
+    y = np.asarray(y, dtype=np.float64)
+    rate = np.asarray(shear_rate, dtype=np.float64)
+    surface = free_surface(y, solid_fraction)
+    chosen = (y >= wall_band) & (y <= surface - surface_band) & np.isfinite(rate) & (rate > 0)
+    if np.count_nonzero(chosen) < MIN_SLABS:
+        raise ValueError(f"shear_rate_exponent: {np.count_nonzero(chosen)} slabs between {wall_band} d and "
+                         f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
+    exponent, log_prefactor = np.polyfit(np.log(surface - y[chosen]), np.log(rate[chosen]), 1)
+    return ShearRateFit(float(exponent), float(np.exp(log_prefactor)), surface, int(np.count_nonzero(chosen)))
