@@ -21,7 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "figures"))
 import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
-from granular_slip.analysis.fit import CONFIDENCE, LETTER_SLIP_LAWS, exclusion_reason, fit_table  # noqa: E402
+from granular_slip.analysis.fit import (CONFIDENCE, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
+                                        exclusion_reason, fit_table, letter_agreement)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
@@ -146,7 +147,13 @@ def _fit_variables(table, shape):
         parts = [f"the letter's A and B lie outside our {level} intervals"]
     else:
         parts = [f"the letter's {inside[0]} lies inside our {level} interval", f"its {outside[0]} lies outside"]
-    out[f"verdict_{shape}"] = (f"For {shape} pentagons ({out[f'n_fit_{shape}']} runs), " + "; ".join(parts) + ".")
+    agreement = letter_agreement(shape, entry["A"], entry["B"])
+    aim = (f"A is {agreement['A_difference']:+.0%} from the letter's and B {agreement['B_difference']:+.2f} "
+           f"(aim: within {percent(LETTER_TOLERANCE_A)} and {LETTER_TOLERANCE_B:g}), so the letter's law is "
+           + ("reproduced" if agreement["reproduced"] else "not reproduced"))
+    out[f"verdict_{shape}"] = (f"For {shape} pentagons ({out[f'n_fit_{shape}']} runs), " + "; ".join(parts)
+                               + f"; {aim}.")
+    out[f"reproduced_{shape}"] = "yes" if agreement["reproduced"] else "no"
     return out
 
 

@@ -31,10 +31,39 @@ from granular_slip.campaign import PRESETS, read_rows
 
 #: The letter's best fits, (A, B) by shape, quoted for comparison (not fitted here).
 LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
+#: How close a fit must come to the letter's to reproduce it (the aim of issue 4): A within this
+#: relative difference, B within this absolute difference.
+LETTER_TOLERANCE_A, LETTER_TOLERANCE_B = 0.15, 0.05
 #: Probability of the bootstrap intervals.
 CONFIDENCE = 0.95
 #: Draws of degenerate resamples allowed, as a multiple of n_bootstrap, before giving up.
 _MAX_DRAWS_FACTOR = 20
+
+
+def letter_agreement(shape, A, B):
+    """How a fit (A, B) of ``shape`` compares with the letter's.
+
+    Parameters
+    ----------
+    shape : {"elongated", "regular"}
+    A, B : float
+
+    Returns
+    -------
+    dict
+        ``A_difference`` (relative, A / A_letter - 1), ``B_difference`` (B - B_letter) and
+        ``reproduced``: both within :data:`LETTER_TOLERANCE_A` and :data:`LETTER_TOLERANCE_B`.
+
+    Examples
+    --------
+    >>> agreement = letter_agreement("elongated", 2.4, 0.40)
+    >>> round(agreement["A_difference"], 3), round(agreement["B_difference"], 3), agreement["reproduced"]
+    (0.091, -0.02, True)
+    """
+    letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+    a_difference, b_difference = A / letter_A - 1.0, B - letter_B
+    return {"A_difference": a_difference, "B_difference": b_difference,
+            "reproduced": bool(abs(a_difference) <= LETTER_TOLERANCE_A and abs(b_difference) <= LETTER_TOLERANCE_B)}
 
 
 def slip_law(ratio, A, B):
