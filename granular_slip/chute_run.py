@@ -11,7 +11,13 @@ Sampling during the flow (times counted from the tilt):
 * every ``run.snapshot_interval``, and every sample inside the final
   ``run.averaging_window``: a snapshot (a Frame) in the run file;
 * at the end, profiles and wall quantities from the window's samples, with the
-  steady-state verdict of :mod:`granular_slip.analysis.steady`.
+  steady-state verdict of :mod:`granular_slip.analysis.steady`; the wall friction
+  mu_w is the window's base traction ratio from the series (every step), see
+  :func:`summarize`.
+
+A complete run file is never run again: resumed, it is summarized anew by the
+current analysis (:func:`summarize_run_file`), which is how a campaign records
+a run whose row was lost or re-derives rows after a change of the analysis.
 
 Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 (status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
@@ -36,7 +42,7 @@ from granular_slip.analysis.steady import steady_state
 from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
 from granular_slip.config import ConfigError, RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
-from granular_slip.io.runfile import collect_provenance, load_run, write_run
+from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, write_run
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip
 
 #: Deposition continues past settle_duration until at rest, at most this many times longer.
@@ -208,10 +214,7 @@ class ChuteRun:
     # ------------------------------------------------------------- results
     def window_frames(self):
         """Frames sampled in the final averaging window."""
-        start = (self.flow_steps - self.window_steps) * self.sim.dt
-        tilt_time = self.tilt_step * self.sim.dt
-        return [f for f in self.frames if f.time - tilt_time > start * (1 + 1e-12)
-                and round((f.time - tilt_time) / self.sim.dt) % self.sample_every == 0]
+        return _window_frames(self.frames, self.tilt_step * self.sim.dt, self.config)
 
     def _series_arrays(self):
         return {name: (np.asarray(values, dtype=np.float64), SERIES_UNITS[name])
@@ -220,19 +223,20 @@ class ChuteRun:
     def _finish(self):
         window = self.window_frames()
         summary = summarize(self.config, {n: np.asarray(v) for n, v in self.series.items()}, window,
-                            self.bed_height, self.settled_at_rest, self.wall_seconds,
-                            self.sim.statistics)
+                            self.bed_height, self.settled_at_rest, self.wall_seconds, self._cost())
         profiles, wall = results_tables(summary, window, self.config)
         self._write("complete", profiles, wall)
         return summary
 
+    def _cost(self):
+        statistics = self.sim.statistics
+        return {"steps": statistics.n_steps, "unconverged_steps": statistics.n_unconverged,
+                "iterations_mean": float(np.mean(statistics.iterations)) if statistics.n_steps else 0.0}
+
     def _write(self, status, profiles=None, wall=None):
         provenance = collect_provenance(seed=self.config.run.seed, wall_time_s=self.wall_seconds)
-        statistics = self.sim.statistics
         provenance.update({"status": status, "bed_height_m": self.bed_height,
-                           "settled_at_rest": int(self.settled_at_rest),
-                           "steps": statistics.n_steps, "unconverged_steps": statistics.n_unconverged,
-                           "iterations_mean": float(np.mean(statistics.iterations)) if statistics.n_steps else 0.0})
+                           "settled_at_rest": int(self.settled_at_rest), **self._cost()})
         write_run(self.path, config_toml=self.config.to_toml(), run_id=self.config.run_id(),
                   provenance=provenance, frames=self.frames or [self.sim.frame()],
                   series=self._series_arrays(), profiles=profiles, wall=wall)
@@ -306,8 +310,15 @@ def bed_height_from_profile(profiles):
     return float(np.sum(phi) * width / phi_bulk)
 
 
-def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, statistics):
-    """Wall scalars, steady verdict and cost of a finished run, as a flat dict."""
+def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost):
+    """Wall scalars, steady verdict and cost of a finished run, as a flat dict.
+
+    ``mu_w`` is the base's tangential over normal traction averaged over the window from the
+    series (the impulses of every step), not from the window's frames: the frames sample one
+    step in ``sampling_interval / dt`` of an intermittent contact force, which scatters mu_w by
+    a few percent, and r / (1 - r) with r = mu_w / mu_pw amplifies that by 1 / (1 - r).
+    ``cost`` holds ``steps``, ``unconverged_steps`` and ``iterations_mean``.
+    """
     d, g = config.particles.diameter, config.chute.gravity
     n_bodies = window[0].n_bodies if window else 0
     mass = float(window[0].masses.sum()) if window else math.nan
@@ -324,7 +335,7 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     profiles = wall.profiles
     summary.update({
         "v_slip": wall.v_slip, "v_sliding": wall.v_sliding, "v_rolling": wall.v_rolling,
-        "gamma_dot_wall": wall.shear_rate, "mu_w": wall.mu_w, "mu_pw": config.base.friction,
+        "gamma_dot_wall": wall.shear_rate, "mu_w": verdict.traction_ratio, "mu_pw": config.base.friction,
         "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
         "slip_number": wall.v_slip / (wall.shear_rate * d) if wall.shear_rate else math.nan,
         "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
@@ -332,10 +343,10 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
                                                                - config.run.averaging_window])),
         "tan_theta": math.tan(math.radians(config.chute.angle_deg)),
         "wall_seconds": wall_seconds,
-        "steps": int(statistics.n_steps),
-        "unconverged_steps": int(statistics.n_unconverged),
-        "iterations_mean": float(np.mean(statistics.iterations)) if statistics.n_steps else 0.0,
-        "wall_seconds_per_simulated_second": wall_seconds / (statistics.n_steps * config.dt()),
+        "steps": int(cost["steps"]),
+        "unconverged_steps": int(cost["unconverged_steps"]),
+        "iterations_mean": float(cost["iterations_mean"]),
+        "wall_seconds_per_simulated_second": wall_seconds / (cost["steps"] * config.dt()),
     })
     summary["_profiles"] = profiles
     return summary
@@ -362,6 +373,70 @@ def results_tables(summary, window, config):
     return table, wall
 
 
+def _window_frames(frames, tilt_time, config):
+    """The frames of the final averaging window (those of the samples), the flow starting at ``tilt_time``."""
+    dt = config.dt()
+    sample_every = max(1, round(config.run.sampling_interval / dt))
+    start = (round(config.run.duration / dt) - round(config.run.averaging_window / dt)) * dt
+    return [f for f in frames if f.time - tilt_time > start * (1 + 1e-12)
+            and round((f.time - tilt_time) / dt) % sample_every == 0]
+
+
+def summarize_run_file(config, path):
+    """The summary of a complete run file of ``config``, derived again by the current analysis.
+
+    The window's frames and the series are read back from the file, the profiles and wall
+    values recomputed and written into it (atomically; its provenance keeps the run's record
+    and gains ``summarized_by``, the commit of this analysis).
+
+    Parameters
+    ----------
+    config : RunConfig
+    path : path
+        The run file.
+
+    Returns
+    -------
+    dict
+        As :func:`summarize`.
+
+    Raises
+    ------
+    RunFileError
+        If the file is missing or unreadable; ValueError if it is not a complete run of ``config``.
+    """
+    run = load_run(path)
+    if run.run_id != config.run_id() or run.provenance.get("status") != "complete":
+        raise ValueError(f"{path}: not a complete run of run_id {config.run_id()} "
+                         f"(run_id {run.run_id}, status {run.provenance.get('status')!r})")
+    provenance = run.provenance
+    window = _window_frames(run.frames, run.frames[0].time, config)
+    cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
+    summary = summarize(config, {name: np.asarray(values) for name, values in run.series.items()}, window,
+                        provenance["bed_height_m"], bool(provenance["settled_at_rest"]), provenance["wall_time_s"],
+                        cost)
+    profiles, wall = results_tables(summary, window, config)
+    record = {**provenance, "summarized_by": collect_provenance(seed=config.run.seed, wall_time_s=0.0)["git_commit"]}
+    series = {name: (np.asarray(values), run.units[f"series/{name}"]) for name, values in run.series.items()}
+    write_run(path, config_toml=run.config_toml, run_id=run.run_id, provenance=record, frames=list(run.frames),
+              series=series, profiles=profiles, wall=wall)
+    return summary
+
+
 def run_chute(config, path, *, resume=False, progress=None):
-    """Run a chute config to completion; returns the summary dict (see :func:`summarize`)."""
+    """Run a chute config to completion; returns the summary dict (see :func:`summarize`).
+
+    With ``resume``, a complete run file of the same configuration is not run again: its
+    summary is derived from it (:func:`summarize_run_file`).
+    """
+    if resume and not checkpoint_path(path).exists() and _is_complete(path, config):
+        return summarize_run_file(config, path)
     return ChuteRun(config, path, resume=resume).execute(progress=progress)
+
+
+def _is_complete(path, config):
+    try:
+        run = load_run(path)
+    except RunFileError:
+        return False
+    return run.run_id == config.run_id() and run.provenance.get("status") == "complete"

@@ -7,7 +7,10 @@ Over the final averaging window of duration T (samples at times t):
 * energy drift: the same with the kinetic energy (floor ``1e-4 M g d / 2``);
 * momentum balance: in steady, fully developed flow the base carries the
   weight's share along the slope, ``mu_w = tau_w / sigma_w = tan(theta)``;
-  its relative error ``|<tau_w> / <sigma_w> / tan(theta) - 1|``.
+  its relative error ``|<tau_w> / <sigma_w> / tan(theta) - 1|``. The ratio
+  ``<tau_w> / <sigma_w>`` itself is returned as ``traction_ratio``: with the
+  base stresses of the chute's series (impulses summed over every step) it is
+  the window's effective wall friction mu_w, exact in time.
 
 The run is steady when the velocity drift is below 5 %, the energy drift below
 10 % (KE ~ v^2) and the momentum balance holds within 5 %. A bed that keeps
@@ -25,13 +28,14 @@ MOMENTUM_BALANCE = 0.05
 
 @dataclass(frozen=True)
 class SteadyState:
-    """Verdict and the three measures it rests on (dimensionless)."""
+    """Verdict, the three measures it rests on and the base's traction ratio (dimensionless)."""
 
     steady: bool
     flowing: bool
     velocity_drift: float
     energy_drift: float
     momentum_balance_error: float
+    traction_ratio: float
 
     def to_dict(self):
         return asdict(self)
@@ -72,8 +76,9 @@ def steady_state(time, mean_velocity, kinetic_energy, base_shear, base_normal, *
     e_drift = _relative_drift(t, np.asarray(kinetic_energy)[last], 0.5e-4 * energy_scale)
     normal = float(np.mean(np.asarray(base_normal)[last]))
     shear = float(np.mean(np.asarray(base_shear)[last]))
-    balance = abs(shear / normal / tan_theta - 1.0) if normal > 0 and tan_theta > 0 else abs(shear / normal) if normal > 0 else np.inf
+    ratio = shear / normal if normal > 0 else np.inf
+    balance = abs(ratio / tan_theta - 1.0) if tan_theta > 0 else abs(ratio)
     flowing = float(np.mean(np.abs(np.asarray(mean_velocity)[last]))) > 0.01 * velocity_scale
     steady = v_drift < VELOCITY_DRIFT and e_drift < ENERGY_DRIFT and (balance < MOMENTUM_BALANCE or not flowing)
     return SteadyState(steady=bool(steady), flowing=bool(flowing), velocity_drift=v_drift, energy_drift=e_drift,
-                       momentum_balance_error=float(balance))
+                       momentum_balance_error=float(balance), traction_ratio=float(ratio))
