@@ -109,13 +109,13 @@ PRESETS = {
         variations=_paper_variations(),
     ),
     "quick": Preset(
-        description="a small cell (H = 20 d, L = 10 d), 7 s of flow, the three lowest-friction mu_pw per shape",
+        description="a small cell (H = 20 d, L = 10 d), 9 s of flow, the three lowest-friction mu_pw per shape",
         base={
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
             "chute": {"angle_deg": 29.0, "height": 20.0, "length": 10.0},
             "solver": dict(SOLVER_PRESETS["fast"]),
-            "run": {"duration": 7.0, "settle_duration": 0.3, "averaging_window": 2.0,
+            "run": {"duration": 9.0, "settle_duration": 0.3, "averaging_window": 2.0,
                     "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },
         variations=_quick_variations(),
