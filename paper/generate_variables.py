@@ -118,6 +118,25 @@ def _shear_exponents(rows):
     return exponents
 
 
+def _cell_check_variables():
+    """The paper base case in its 20 d cell at `fast` against the 40 d, tolerance 1e-4 probe."""
+    probe = read_rows(paths.PROCESSED / "probes" / "base_L40_tol1e-4" / "runs.csv")
+    base = base_columns("paper")
+    rows = [row for row in read_rows(paths.runs_csv("paper"))
+            if all(row[key] == value for key, value in base.items())]
+    keys = ("length_small", "tolerance_small", "length_large", "tolerance_large", "cost_ratio", "slip_small",
+            "slip_large", "slip_difference", "velocity_small", "velocity_large")
+    if not probe or not rows:
+        return {f"check_{key}": NOT_AVAILABLE for key in keys}
+    small, large = rows[0], probe[0]
+    return {"check_length_small": number(small["length"]), "check_tolerance_small": number(small["tolerance"]),
+            "check_length_large": number(large["length"]), "check_tolerance_large": number(large["tolerance"]),
+            "check_cost_ratio": number(large["wall_seconds"] / small["wall_seconds"], 2),
+            "check_slip_small": number(small["slip_number"]), "check_slip_large": number(large["slip_number"]),
+            "check_slip_difference": f"{small['slip_number'] / large['slip_number'] - 1:+.0%}",
+            "check_velocity_small": number(small["mean_velocity"]), "check_velocity_large": number(large["mean_velocity"])}
+
+
 def _fit_variables(table, shape):
     """Strings of our fit of one shape, and a sentence comparing it with the letter's."""
     letter_A, letter_B = LETTER_SLIP_LAWS[shape]
@@ -267,6 +286,7 @@ def variables():
         out[f"{name}_median"] = number(float(np.median(values)) if values else None)
         out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
         raw[name] = values
+    out.update(_cell_check_variables())
     exponents = _shear_exponents(steady)
     out["shear_exponent_median"] = number(float(np.median(exponents)) if exponents else None, 2)
     out["shear_exponent_range"] = interval((min(exponents), max(exponents)) if exponents else None, 2)
