@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 import paths
 from granular_slip.analysis.scaling import diameter  # noqa: F401  (the figures' d of a run)
+from granular_slip.analysis.shear import free_surface
 from granular_slip.campaign import base_columns, read_rows
 from granular_slip.io.atomic import atomic_write
 
@@ -56,6 +57,12 @@ def profiles(row):
         return None
     with np.load(path) as data:
         return {name: data[name] for name in data.files if name != "units"}
+
+
+def in_bed(profile):
+    """The slabs of a profile below the flowing bed's free surface (granular_slip.analysis.shear.free_surface:
+    where phi falls to half its bulk value), which lies above the deposit's height H as the flow dilates."""
+    return (profile["y"] <= free_surface(profile["y"], profile["solid_fraction"])) & (profile["solid_fraction"] > 0)
 
 
 def is_steady(row):

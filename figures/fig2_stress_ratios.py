@@ -42,7 +42,7 @@ def main():
             missing += 1
             continue
         d = common.diameter(row)
-        inside = (profile["y"] < row["bed_height"]) & (profile["solid_fraction"] > 0)
+        inside = common.in_bed(profile)
         height = profile["y"][inside] / d
         steady = common.is_steady(row)
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=colours[row["angle_deg"]])

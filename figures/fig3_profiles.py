@@ -39,7 +39,7 @@ def main():
             continue
         d = common.diameter(row)
         scale = math.sqrt(row["gravity"] * d)
-        inside = (profile["y"] < row["bed_height"]) & (profile["solid_fraction"] > 0)
+        inside = common.in_bed(profile)
         height = profile["y"][inside] / d
         steady = common.is_steady(row)
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=colour_of[row["mu_pw"]])

@@ -34,7 +34,7 @@ def main():
         if profile is None:
             continue
         d, g, rho = common.diameter(row), row["gravity"], row["density"]
-        inside = (profile["y"] < row["bed_height"]) & (profile["solid_fraction"] > 0)
+        inside = common.in_bed(profile)
         height = profile["y"][inside] / d
         steady = common.is_steady(row)
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=f"C{k}")
