@@ -35,11 +35,14 @@ report: $(BUILT)
 	$(PY) paper/build.py
 
 # the simulations behind data/ (hours: resumable, rerun to continue)
+# then the published slip-law fit of the campaign's runs (data/processed/<preset>/slip_law.json)
 campaign: $(BUILT)
 	$(VENV)/bin/granular-slip campaign paper --jobs 2
+	$(VENV)/bin/granular-slip fit --preset paper -o data/processed/paper/slip_law.json
 
 campaign-quick: $(BUILT)
 	$(VENV)/bin/granular-slip campaign quick --jobs 2
+	$(VENV)/bin/granular-slip fit --preset quick -o data/processed/quick/slip_law.json
 
 hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 22 24 26 28 30 32 --jobs 2
