@@ -7,6 +7,10 @@ TOML files to ``data/configs/<preset>/`` and run resumably:
   ``data/processed/<preset>/runs.csv`` is skipped;
 * a crashed or interrupted run restarts from its checkpoint
   (``data/runs/<preset>/<name>.h5.checkpoint``);
+* a run whose simulation fails (:class:`~granular_slip.SimulationError`: a
+  runaway velocity, a non-finite state) is written to ``failures.csv`` with the
+  message and skipped by later calls (it would fail again, the run being
+  deterministic; remove its row to retry); the other runs go on;
 * runs execute in local processes (``jobs``) or on a Dask cluster
   (``scheduler``, needs the ``campaign`` extra: dask.distributed);
 * after each run, its wall scalars are added to ``runs.csv`` and its profiles
@@ -31,6 +35,7 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
+from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
 from granular_slip.presets import SOLVER_PRESETS
@@ -38,6 +43,8 @@ from granular_slip.presets import SOLVER_PRESETS
 #: Columns of runs.csv: the parameters of the run, then its results.
 PARAMETER_COLUMNS = ("name", "run_id", "shape", "elliptic_factor", "mu_pw", "mu_p", "angle_deg", "height",
                      "length", "gravity", "density", "dt_scaled", "tolerance", "seed")
+#: Columns of failures.csv: a run whose simulation failed (SimulationError), skipped by later calls.
+FAILURE_COLUMNS = ("name", "run_id", "reason")
 RESULT_COLUMNS = ("n_bodies", "bed_height_over_d", *sorted(set(WALL_UNITS) - {"mu_pw"}), "settled_at_rest",
                   "steps", "unconverged_steps", "iterations_mean", "wall_seconds",
                   "wall_seconds_per_simulated_second")
@@ -97,7 +104,7 @@ def _paper_variations():
 
 
 def _quick_variations():
-    mu_pw = (0.63, 0.7, 0.8)
+    mu_pw = (0.65, 0.7, 0.8)
     return tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
                  for shape, factor in (("elongated", 1.5), ("regular", 1.0)) for m in mu_pw)
 
@@ -109,13 +116,13 @@ PRESETS = {
         variations=_paper_variations(),
     ),
     "quick": Preset(
-        description="a small cell (H = 20 d, L = 10 d), 9 s of flow, the three lowest-friction mu_pw per shape",
+        description="a shallow, short cell (H = 15 d, L = 10 d, theta = 30 deg), 10 s of flow, three mu_pw per shape",
         base={
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
-            "chute": {"angle_deg": 29.0, "height": 20.0, "length": 10.0},
+            "chute": {"angle_deg": 30.0, "height": 15.0, "length": 10.0},
             "solver": dict(SOLVER_PRESETS["fast"]),
-            "run": {"duration": 9.0, "settle_duration": 0.3, "averaging_window": 2.0,
+            "run": {"duration": 10.0, "settle_duration": 0.3, "averaging_window": 3.0,
                     "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },
         variations=_quick_variations(),
@@ -186,13 +193,18 @@ def processed_row(name, config, summary):
     return row
 
 
+#: Columns read as text even when they look like numbers (a run_id of hex digits may be all digits).
+TEXT_COLUMNS = frozenset({"name", "run_id", "shape", "reason"})
+
+
 def read_rows(path):
-    """Rows of a runs.csv as dicts (numbers as float where possible); [] if absent."""
+    """Rows of a runs.csv or failures.csv as dicts (numbers as float where possible, the
+    :data:`TEXT_COLUMNS` as text); [] if absent."""
     path = Path(path)
     if not path.exists():
         return []
     with path.open(newline="") as handle:
-        return [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+        return [{k: v if k in TEXT_COLUMNS else _number(v) for k, v in row.items()} for row in csv.DictReader(handle)]
 
 
 def _number(text):
@@ -238,19 +250,25 @@ def _exclusive(path, *, wait):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def _finished(rows_path, name, run_id):
-    return any(row["name"] == name and row["run_id"] == run_id for row in read_rows(rows_path))
+def _listed(path, name, run_id):
+    """Whether runs.csv or failures.csv at ``path`` has a row of this run."""
+    return any(row["name"] == name and row["run_id"] == run_id for row in read_rows(path))
 
 
-def _run_one(config_toml, run_path, name, rows_path):
+def _run_one(config_toml, run_path, name, out_dir):
     """Worker: run one configuration to completion; returns its summary without
-    the live Profiles object (recomputed arrays instead), or None when another
-    campaign process is running it or has finished it."""
+    the live Profiles object (recomputed arrays instead), ``{"_failure": message}``
+    when the simulation failed, or None when another campaign process is running
+    it or has finished it."""
     config = RunConfig.from_toml(config_toml)
+    out_dir = Path(out_dir)
     with _exclusive(f"{run_path}.lock", wait=False) as acquired:
-        if not acquired or _finished(rows_path, name, config.run_id()):
+        if not acquired or any(_listed(out_dir / table, name, config.run_id()) for table in ("runs.csv", "failures.csv")):
             return None
-        summary = run_chute(config, run_path, resume=True, progress=False)
+        try:
+            summary = run_chute(config, run_path, resume=True, progress=False)
+        except SimulationError as exc:
+            return {"_failure": str(exc)}
     profiles = summary.pop("_profiles")
     summary["_profile_arrays"] = {key: np.asarray(getattr(profiles, key)) for key in PROFILE_UNITS}
     return summary
@@ -263,6 +281,19 @@ def _record(out_dir, name, config, summary):
         rows[name] = processed_row(name, config, summary)
         write_rows(out_dir / "runs.csv", rows.values())
     write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
+
+
+def _record_failure(out_dir, name, config, message):
+    """Add a failed run to failures.csv (merged under the rows lock): later calls skip it."""
+    with _exclusive(out_dir / "runs.csv.lock", wait=True):
+        rows = {row["name"]: row for row in read_rows(out_dir / "failures.csv")}
+        rows[name] = {"name": name, "run_id": config.run_id(), "reason": message}
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=FAILURE_COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(sorted(rows.values(), key=lambda row: row["name"]))
+        with atomic_write(out_dir / "failures.csv") as temporary:
+            Path(temporary).write_text(buffer.getvalue())
 
 
 def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=None):
@@ -302,22 +333,26 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     write_configs(preset, config_dir)
     configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
     configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
-    rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
+    listed = [row for table in ("runs.csv", "failures.csv") for row in read_rows(out_dir / table)]
     order = list(configs) if only is None else list(dict.fromkeys(only))
     pending = {name: configs[name] for name in order
-               if not (name in rows and rows[name]["run_id"] == configs[name].run_id())}
+               if not any(row["name"] == name and row["run_id"] == configs[name].run_id() for row in listed)}
     show = sys.stderr.isatty() if progress is None else progress
     done = []
     bar = tqdm(total=len(pending), disable=not show, unit="run", mininterval=5.0)
     with _executor(jobs, scheduler) as (submit, completed):
-        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5"), name,
-                          str(out_dir / "runs.csv")): name
+        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5"), name, str(out_dir)): name
                    for name, config in pending.items()}
         for future in completed(futures):
             name = futures[future]
             summary = future.result()
             bar.update(1)
             if summary is None:  # another campaign process has it
+                continue
+            if "_failure" in summary:
+                _record_failure(out_dir, name, configs[name], summary["_failure"])
+                print(f"campaign {preset}: run {name} failed: {summary['_failure']} (in failures.csv; "
+                      "remove its row to retry)", file=sys.stderr)
                 continue
             _record(out_dir, name, configs[name], summary)
             done.append(name)

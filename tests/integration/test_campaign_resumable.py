@@ -60,3 +60,31 @@ def test_a_run_another_process_holds_is_skipped(tiny_preset, tmp_path):
     assert [row["name"] for row in rows] == [second]
     assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == [first]
     assert len(read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")) == 2
+
+
+def test_a_failed_run_is_recorded_and_skipped_and_the_others_go_on(tiny_preset, tmp_path, monkeypatch):
+    from granular_slip import SimulationError
+
+    failing = sorted(campaign.preset_configs(tiny_preset))[0]
+    real = campaign.run_chute
+
+    def run_chute(config, path, **kwargs):
+        if path.endswith(f"{failing}.h5"):
+            raise SimulationError("step 12: runaway velocity of bodies [3]")
+        return real(config, path, **kwargs)
+
+    monkeypatch.setattr(campaign, "run_chute", run_chute)
+    done = run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False)
+    out = tmp_path / "processed" / tiny_preset
+    assert failing not in done and len(done) == 1
+    failures = read_rows(out / "failures.csv")
+    assert [(row["name"], row["reason"]) for row in failures] == [(failing, "step 12: runaway velocity of bodies [3]")]
+    assert failures[0]["run_id"] == campaign.preset_configs(tiny_preset)[failing].run_id()
+    assert [row["name"] for row in read_rows(out / "runs.csv")] == done
+    assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == []
+
+
+def test_text_columns_stay_text_when_they_look_like_numbers(tmp_path):
+    path = tmp_path / "failures.csv"
+    path.write_text("name,run_id,reason\n1e5,123456789012,7\n")
+    assert read_rows(path) == [{"name": "1e5", "run_id": "123456789012", "reason": "7"}]
