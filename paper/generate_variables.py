@@ -287,6 +287,10 @@ def variables():
         out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
         raw[name] = values
     out.update(_cell_check_variables())
+    failures = read_rows(paths.processed() / "failures.csv")
+    out["n_failed"] = str(len(failures))
+    out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures
+                          else "none")
     exponents = _shear_exponents(steady)
     out["shear_exponent_median"] = number(float(np.median(exponents)) if exponents else None, 2)
     out["shear_exponent_range"] = interval((min(exponents), max(exponents)) if exponents else None, 2)

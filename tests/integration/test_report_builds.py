@@ -62,6 +62,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     steady = [row for row in read_rows(paths.runs_csv()) if row["steady"] is True and row["flowing"] is True]
     with_profiles = [row for row in steady if paths.profile_npz(row["name"]).exists()]
     assert len(variables["raw"]["shear_exponents"]) == len(with_profiles)
+    failures = read_rows(paths.processed() / "failures.csv")
+    assert variables["n_failed"] == str(len(failures))
+    assert all(row["name"] in pages["comparison"] and row["reason"] in pages["comparison"] for row in failures)
     assert f"median {variables['shear_exponent_median']}, runs {variables['shear_exponent_range']}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
