@@ -331,12 +331,13 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
                "bed_height_over_d": bed_height / d, "settled_at_rest": settled_at_rest,
                **verdict.to_dict()}
     grid = SlabGrid(config.run.slab_width * d, max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d)
-    wall = WallSlip(grid, config.particles.density).compute(window)
+    wall = WallSlip(grid, config.particles.density, friction=config.base.friction).compute(window)
     profiles = wall.profiles
     summary.update({
         "v_slip": wall.v_slip, "v_sliding": wall.v_sliding, "v_rolling": wall.v_rolling,
         "gamma_dot_wall": wall.shear_rate, "mu_w": verdict.traction_ratio, "mu_pw": config.base.friction,
         "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
+        "wall_sliding_fraction": wall.sliding_fraction, "wall_points_per_grain": wall.points_per_grain,
         "slip_number": wall.v_slip / (wall.shear_rate * d) if wall.shear_rate else math.nan,
         "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
         "mean_velocity": float(np.mean(series["mean_velocity"][series["time"] >= series["time"][-1]
@@ -362,6 +363,7 @@ WALL_UNITS = {
     "pressure_wall": "Pa", "inertial_number_wall": "1", "slip_number": "1", "flow_rate": "m^2/s",
     "flow_rate_no_slip": "m^2/s", "mean_velocity": "m/s", "tan_theta": "1", "bed_height": "m",
     "steady": "1", "flowing": "1", "velocity_drift": "1", "energy_drift": "1", "momentum_balance_error": "1",
+    "wall_sliding_fraction": "1", "wall_points_per_grain": "1",
 }
 
 

@@ -287,6 +287,10 @@ def variables():
         out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
         raw[name] = values
     out.update(_cell_check_variables())
+    at_limit = [(row["mu_w"] / row["mu_pw"], row["wall_sliding_fraction"]) for row in steady
+                if math.isfinite(row.get("wall_sliding_fraction", math.nan))]
+    out["sliding_fractions"] = (", ".join(f"{number(fraction, 2)} at r = {number(r, 2)}" for r, fraction in sorted(at_limit))
+                                if at_limit else NOT_AVAILABLE)
     failures = read_rows(paths.processed() / "failures.csv")
     out["n_failed"] = str(len(failures))
     out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures
@@ -329,6 +333,9 @@ def table_markdown(v):
          "rather strong deviation from 1", f"median {v['syy_over_sxx_median']}, runs {v['syy_over_sxx_range']}"),
         (f"σ<sub>xy</sub>/σ<sub>yx</sub>, y ∈ [{v['near_wall_low']}, {v['near_wall_high']}] d",
          "deviates only slightly from 1", f"median {v['sxy_over_syx_median']}, runs {v['sxy_over_syx_range']}"),
+        ("base contact points at the Coulomb limit (sliding: r<sub>t</sub> = ±μ<sub>pw</sub> r<sub>n</sub>)",
+         "not measured; slip below the sliding threshold, μ<sub>w</sub> < μ<sub>pw</sub>",
+         f"fraction {v['sliding_fractions']}"),
         ("shear-rate exponent n, γ̇ ∝ (h − y)<sup>n</sup>", "\"(H − y)<sup>3/2</sup> behavior\" (Bagnold: n = 1/2, "
          "velocity deficit ∝ (h − y)<sup>3/2</sup>)",
          f"median {v['shear_exponent_median']}, runs {v['shear_exponent_range']} (fit over "

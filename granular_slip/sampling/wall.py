@@ -28,7 +28,12 @@ flow direction. Over a window of frames:
   which equals it when the lowest slab lies below the centres of the grains
   touching the base and holds no velocity fluctuations (mirror branches);
 * ``pressure`` = p of the lowest slab, and ``inertial_number`` =
-  ``|shear_rate| d / sqrt(pressure / rho_p)`` (NaN if p <= 0).
+  ``|shear_rate| d / sqrt(pressure / rho_p)`` (NaN if p <= 0);
+* the contact picture of the slip: ``sliding_fraction`` = the fraction of the
+  pressing base contact points at the Coulomb limit, ``|r_t| >= (1 - 1e-9)
+  mu_pw r_n`` (needs ``friction`` = mu_pw; NaN without it), and
+  ``points_per_grain`` = pressing base contact points per grain touching the
+  base (1: on a vertex, 2: on a face).
 """
 import math
 
@@ -38,6 +43,8 @@ from granular_slip.sampling.branches import contact_forces
 from granular_slip.sampling.profiles import Profiles
 
 _MU_W_METHODS = ("contacts", "stress")
+#: Relative slack of "at the Coulomb limit": the local solve projects onto the cone to rounding.
+_AT_LIMIT = 1e-9
 
 
 def _base_wall_index(frame):
@@ -65,9 +72,11 @@ class WallSlip:
         the wall shear rate, in mean diameters; default ``(0.5, 3.5)``.
     mu_w_method : {"contacts", "stress"}
         How :attr:`mu_w` is measured; default ``"contacts"``.
+    friction : float, optional
+        The base's Coulomb coefficient mu_pw, >= 0, for :attr:`sliding_fraction`.
     """
 
-    def __init__(self, grid, density, band=(0.5, 3.5), mu_w_method="contacts"):
+    def __init__(self, grid, density, band=(0.5, 3.5), mu_w_method="contacts", friction=None):
         low, high = band
         if not (math.isfinite(low) and math.isfinite(high) and 0 <= low < high):
             raise ValueError(f"WallSlip: band must satisfy 0 <= band[0] < band[1] (diameters), got {band!r}")
@@ -75,6 +84,9 @@ class WallSlip:
             raise ValueError(f"WallSlip: mu_w_method must be one of {_MU_W_METHODS}, got {mu_w_method!r}")
         if not (math.isfinite(density) and density > 0):
             raise ValueError(f"WallSlip: density must be a finite number > 0 [kg/m^3], got {density!r}")
+        if friction is not None and not (math.isfinite(friction) and friction >= 0):
+            raise ValueError(f"WallSlip: friction must be a finite number >= 0 (mu_pw) or None, got {friction!r}")
+        self._friction = None if friction is None else float(friction)
         self._grid = grid
         self._density = float(density)
         self._band = (float(low), float(high))
@@ -103,6 +115,7 @@ class WallSlip:
         n_samples = 0
         slip = sliding = rolling = 0.0
         tangential = normal = 0.0
+        n_points = n_at_limit = 0
         for frame in frames:
             profiles.accumulate(frame)
             base = frame.contact_bodies[:, 0] == -1 - _base_wall_index(frame)
@@ -113,6 +126,10 @@ class WallSlip:
             grains, slot = np.unique(frame.contact_bodies[pressing, 1], return_inverse=True)
             if grains.shape[0] == 0:
                 continue
+            n_points += int(np.count_nonzero(pressing))
+            if self._friction is not None:
+                r_n, r_t = frame.contact_impulses[pressing, 0], frame.contact_impulses[pressing, 1]
+                n_at_limit += int(np.count_nonzero(np.abs(r_t) >= (1 - _AT_LIMIT) * self._friction * r_n))
             arm_y = np.bincount(slot, frame.contact_arms[pressing, 1, 1]) / np.bincount(slot)
             vx, omega = frame.velocities[grains, 0], frame.omegas[grains]
             n_samples += grains.shape[0]
@@ -152,6 +169,8 @@ class WallSlip:
                 abs(shear_rate) * diameter / math.sqrt(pressure / self._density) if pressure > 0 else math.nan
             ),
             "n_samples": n_samples,
+            "sliding_fraction": n_at_limit / n_points if self._friction is not None else math.nan,
+            "points_per_grain": n_points / n_samples,
         }
         return self
 
@@ -204,6 +223,16 @@ class WallSlip:
     def mu_w(self):
         """float: Effective wall friction coefficient, by :attr:`mu_w_method`."""
         return self._result("mu_w")
+
+    @property
+    def sliding_fraction(self):
+        """float: Fraction of the pressing base contact points at the Coulomb limit (NaN without friction)."""
+        return self._result("sliding_fraction")
+
+    @property
+    def points_per_grain(self):
+        """float: Pressing base contact points per (grain touching the base, frame) sample."""
+        return self._result("points_per_grain")
 
     @property
     def pressure(self):

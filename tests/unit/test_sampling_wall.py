@@ -91,6 +91,18 @@ def test_grains_count_once_and_only_when_pressed():
     assert wall.v_slip == pytest.approx(0.2, rel=1e-14)
     assert wall.v_sliding == pytest.approx(0.2 - 10.0 * half, rel=1e-14)  # mean arm (0, -half)
     assert wall.mu_w == pytest.approx(1e-7 / 3e-6, rel=1e-12)
+    assert wall.points_per_grain == 2.0 and math.isnan(wall.sliding_fraction)
+    # |r_t| / r_n = 0 and 0.05 at the two pressing points of square 1
+    assert WallSlip(SlabGrid(SPACING, 1e-2), DENSITY, band=(0.0, 3.0), friction=0.05).compute([frame]).sliding_fraction == 0.5
+    assert WallSlip(SlabGrid(SPACING, 1e-2), DENSITY, band=(0.0, 3.0), friction=0.06).compute([frame]).sliding_fraction == 0.0
+
+
+@pytest.mark.parametrize(("friction", "fraction"), [(abs(R_T) / R_N, 1.0), (0.9 * abs(R_T) / R_N, 1.0),
+                                                     (1.01 * abs(R_T) / R_N, 0.0)])
+def test_sliding_fraction_counts_points_at_the_coulomb_limit(friction, fraction):
+    wall = WallSlip(SlabGrid(SPACING, (N_ROWS + 3) * SPACING), DENSITY, band=(1.1, 5.0), friction=friction)
+    wall.compute([_lattice(7.3, 0.41)])
+    assert wall.sliding_fraction == fraction and wall.points_per_grain == 1.0
 
 
 def test_errors():
@@ -98,6 +110,8 @@ def test_errors():
         _ = _wall().v_slip
     with pytest.raises(ValueError, match="band"):
         WallSlip(SlabGrid(SPACING, 1e-2), DENSITY, band=(3.0, 1.0))
+    with pytest.raises(ValueError, match="friction must be a finite number >= 0"):
+        WallSlip(SlabGrid(SPACING, 1e-2), DENSITY, friction=-0.1)
     with pytest.raises(ValueError, match="mu_w_method"):
         WallSlip(SlabGrid(SPACING, 1e-2), DENSITY, mu_w_method="slabs")
     with pytest.raises(ValueError, match="density"):
