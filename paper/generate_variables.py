@@ -291,6 +291,7 @@ def variables():
                 if math.isfinite(row.get("wall_sliding_fraction", math.nan))]
     out["sliding_fractions"] = (", ".join(f"{number(fraction, 2)} at r = {number(r, 2)}" for r, fraction in sorted(at_limit))
                                 if at_limit else NOT_AVAILABLE)
+    out["sliding_minus_ratio_max"] = number(max((abs(f - r) for r, f in at_limit), default=None), 2)
     failures = read_rows(paths.processed() / "failures.csv")
     out["n_failed"] = str(len(failures))
     out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures
