@@ -6,7 +6,8 @@ every run that differs from it only in g or rho_p
 (granular_slip.analysis.scaling). In units of d_p, sqrt(d_p / g) and rho_p
 they should fall on one curve up to the run-to-run scatter of a chaotic flow.
 Panels: (a) v_x / sqrt(g d) against y / d; (b) sigma_yy / (rho_p g d) against
-y / d with the hydrostatic line phi_bulk cos(theta) (H - y) / d; (c) the
+y / d with the base case's weight above each height, cos(theta) times the integral of phi (the
+momentum balance of a steady, fully developed flow); (c) the
 dimensionless wall quantities of each run divided by the base case's.
 """
 import math
@@ -42,11 +43,12 @@ def main():
         velocity.plot(profile["velocity"][inside, 0] / math.sqrt(g * d), height, label=label, **style)
         normal.plot(profile["stress"][inside, 1, 1] / (rho * g * d), height, **style)
     if base is not None and common.profiles(base) is not None:
-        phi = common.profiles(base)["solid_fraction"]
-        h = base["bed_height_over_d"]
-        y = np.linspace(0.0, h, 50)
-        normal.plot(float(np.median(phi[phi > 0])) * math.cos(math.radians(case["angle_deg"])) * (h - y), y, ":",
-                    color="black", linewidth=0.7, label="hydrostatic")
+        profile = common.profiles(base)
+        y, phi = profile["y"] / common.diameter(base), profile["solid_fraction"]
+        # the weight of the grains above each slab centre: cos(theta) * integral of phi from y to the top
+        above = np.cumsum((phi * np.gradient(y))[::-1])[::-1] - 0.5 * phi * np.gradient(y)
+        normal.plot(math.cos(math.radians(case["angle_deg"])) * above, y, ":", color="black", linewidth=0.7,
+                    label="weight above")
         normal.legend(loc="upper right")
     if base is not None and others:
         _wall_ratios(wall, base, others)
