@@ -43,7 +43,7 @@ from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
 from granular_slip.config import ConfigError, RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, write_run
-from granular_slip.sampling import Profiles, SlabGrid, WallSlip
+from granular_slip.sampling import Profiles, SlabGrid, WallSlip, bulk_solid_fraction
 
 #: Deposition continues past settle_duration until at rest, at most this many times longer.
 MAX_SETTLE_FACTOR = 4.0
@@ -304,10 +304,7 @@ def bed_height_from_profile(profiles):
     phi = profiles.solid_fraction
     y = profiles.y
     width = y[1] - y[0] if y.size > 1 else 2 * y[0]
-    top = y[np.flatnonzero(phi > 0)[-1]]
-    bulk = (y > 0.2 * top) & (y < 0.6 * top)
-    phi_bulk = float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max())
-    return float(np.sum(phi) * width / phi_bulk)
+    return float(np.sum(phi) * width / bulk_solid_fraction(y, phi))
 
 
 def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost):

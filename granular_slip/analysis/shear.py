@@ -11,8 +11,8 @@ Protocol (all lengths in mean diameters d):
 
 * free surface h: where the solid fraction, coming down from the top, first
   reaches half its bulk value (linear interpolation between slab centres); the
-  bulk value is the median over the slabs between 20 % and 60 % of h_top, the
-  highest slab holding grains;
+  bulk value is :func:`granular_slip.sampling.bulk_solid_fraction`, the one the
+  deposit's height H is measured with;
 * fit: least squares of log gamma_dot against log(h - y) over the slabs with
   ``wall_band`` <= y <= h - ``surface_band`` (defaults 3 d and 5 d: the layered
   wall region where phi dips, and the dilute surface layer), every slab of
@@ -30,6 +30,8 @@ Protocol (all lengths in mean diameters d):
 from dataclasses import dataclass
 
 import numpy as np
+
+from granular_slip.sampling import bulk_solid_fraction
 
 #: Slabs nearer the wall or the free surface than these (in d) are left out of the fit.
 WALL_BAND, SURFACE_BAND = 3.0, 5.0
@@ -82,8 +84,7 @@ def free_surface(y, solid_fraction):
     if filled.size == 0:
         raise ValueError("free_surface: no slab holds grains")
     top = y[filled[-1]]
-    bulk = (y > 0.2 * top) & (y < 0.6 * top)
-    half = 0.5 * (float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max()))
+    half = 0.5 * bulk_solid_fraction(y, phi)
     above = np.flatnonzero((phi >= half) & (y <= top))
     k = above[-1]
     if k + 1 >= y.size:

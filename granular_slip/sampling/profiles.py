@@ -18,6 +18,32 @@ _SOLID, _MASS, _MOMENTUM_X, _MOMENTUM_Y, _SPIN, _FLUX_XX, _FLUX_XY, _FLUX_YY = r
 _N_BODY_SUMS = 8
 
 
+def bulk_solid_fraction(y, solid_fraction):
+    """The bed's bulk solid fraction: the median over the slabs between 20 % and 60 % of the
+    highest slab holding grains (away from the wall layer and the dilute surface).
+
+    Parameters
+    ----------
+    y : ndarray of shape (n_slabs,)
+        Slab centres, increasing (any length unit).
+    solid_fraction : ndarray of shape (n_slabs,)
+
+    Returns
+    -------
+    float
+        The median, or the largest solid fraction when no slab lies in that band.
+
+    Examples
+    --------
+    >>> round(bulk_solid_fraction(np.arange(0.5, 10.0), np.r_[0.6, [0.75] * 7, 0.3, 0.0]), 3)
+    0.75
+    """
+    y, phi = np.asarray(y, dtype=np.float64), np.asarray(solid_fraction, dtype=np.float64)
+    top = y[np.flatnonzero(phi > 0)[-1]]
+    bulk = (y > 0.2 * top) & (y < 0.6 * top)
+    return float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max())
+
+
 def _deposit_bodies(frame, edges, sums):
     """Add area, mass, momentum, angular velocity and momentum flux of every body to the slab sums."""
     offsets = frame.vertex_offsets
