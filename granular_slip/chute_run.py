@@ -405,10 +405,34 @@ def summarize_run_file(config, path):
         If the file is missing or unreadable; ValueError if it is not a complete run of ``config``.
     """
     run = load_run(path)
-    if run.run_id != config.run_id() or run.provenance.get("status") != "complete":
+    if not _completes(run, config):
         raise ValueError(f"{path}: not a complete run of run_id {config.run_id()} "
                          f"(run_id {run.run_id}, status {run.provenance.get('status')!r})")
-    provenance = run.provenance
+    return _summarize_again(config, run)
+
+
+def complete_run(path, config):
+    """The run file at ``path`` if it is a complete run of ``config``, else None (also when
+    it is missing or unreadable).
+
+    Returns
+    -------
+    Run or None
+    """
+    try:
+        run = load_run(path)
+    except RunFileError:
+        return None
+    return run if _completes(run, config) else None
+
+
+def _completes(run, config):
+    return run.run_id == config.run_id() and run.provenance.get("status") == "complete"
+
+
+def _summarize_again(config, run):
+    """:func:`summarize_run_file` of a loaded complete run."""
+    path, provenance = run.path, run.provenance
     window = _window_frames(run.frames, run.frames[0].time, config)
     cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
     summary = summarize(config, {name: np.asarray(values) for name, values in run.series.items()}, window,
@@ -428,14 +452,8 @@ def run_chute(config, path, *, resume=False, progress=None):
     With ``resume``, a complete run file of the same configuration is not run again: its
     summary is derived from it (:func:`summarize_run_file`).
     """
-    if resume and not checkpoint_path(path).exists() and _is_complete(path, config):
-        return summarize_run_file(config, path)
+    if resume and not checkpoint_path(path).exists():
+        run = complete_run(path, config)
+        if run is not None:
+            return _summarize_again(config, run)
     return ChuteRun(config, path, resume=resume).execute(progress=progress)
-
-
-def _is_complete(path, config):
-    try:
-        run = load_run(path)
-    except RunFileError:
-        return False
-    return run.run_id == config.run_id() and run.provenance.get("status") == "complete"

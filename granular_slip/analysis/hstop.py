@@ -57,10 +57,9 @@ from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT
 from granular_slip.campaign import run_name
-from granular_slip.chute_run import ChuteRun
+from granular_slip.chute_run import ChuteRun, complete_run
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
-from granular_slip.io.runfile import RunFileError, load_run
 
 #: Start bracket of the bisection on H / d, the bracket width and midpoint count that stop it.
 LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 40.0, 2.0, 5
@@ -302,25 +301,16 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
     """
     config = make_hstop_config(angle_deg, height_over_d, base_config)
     path = Path(run_dir) / f"{run_name(config)}.h5"
-    series = _complete_series(path, config.run_id())
-    if series is None:
+    done = complete_run(path, config)
+    if done is not None:
+        series = done.series
+    else:
         run = ChuteRun(config, path, resume=True)
         run.execute(progress=progress)
         series = {name: np.asarray(values) for name, values in run.series.items()}
     scale = math.sqrt(config.chute.gravity * config.particles.diameter)
     return flow_verdict(series["time"], series["mean_velocity"], window=config.run.averaging_window,
                         velocity_scale=scale)
-
-
-def _complete_series(path, run_id):
-    """The series of a complete run file of that run_id, else None."""
-    try:
-        run = load_run(path)
-    except RunFileError:
-        return None
-    if run.run_id != run_id or run.provenance.get("status") != "complete":
-        return None
-    return run.series
 
 
 def _measure_angle(angle_deg, base_toml, run_dir, protocol):
