@@ -214,10 +214,10 @@ def _number(text):
         return {"True": True, "False": False}.get(text, text)
 
 
-def write_rows(path, rows):
-    """Write rows atomically, sorted by name."""
+def write_rows(path, rows, columns=(*PARAMETER_COLUMNS, *RESULT_COLUMNS)):
+    """Write rows atomically, sorted by name (``columns``: those of runs.csv by default)."""
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=(*PARAMETER_COLUMNS, *RESULT_COLUMNS), lineterminator="\n")
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for row in sorted(rows, key=lambda r: r["name"]):
         writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
@@ -250,9 +250,10 @@ def _exclusive(path, *, wait):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def _listed(path, name, run_id):
-    """Whether runs.csv or failures.csv at ``path`` has a row of this run."""
-    return any(row["name"] == name and row["run_id"] == run_id for row in read_rows(path))
+def _listed(out_dir):
+    """(name, run_id) of every run with a row in runs.csv or failures.csv of ``out_dir``."""
+    return {(row["name"], row["run_id"]) for table in ("runs.csv", "failures.csv")
+            for row in read_rows(Path(out_dir) / table)}
 
 
 def _run_one(config_toml, run_path, name, out_dir):
@@ -263,7 +264,7 @@ def _run_one(config_toml, run_path, name, out_dir):
     config = RunConfig.from_toml(config_toml)
     out_dir = Path(out_dir)
     with _exclusive(f"{run_path}.lock", wait=False) as acquired:
-        if not acquired or any(_listed(out_dir / table, name, config.run_id()) for table in ("runs.csv", "failures.csv")):
+        if not acquired or (name, config.run_id()) in _listed(out_dir):
             return None
         try:
             summary = run_chute(config, run_path, resume=True, progress=False)
@@ -288,12 +289,7 @@ def _record_failure(out_dir, name, config, message):
     with _exclusive(out_dir / "runs.csv.lock", wait=True):
         rows = {row["name"]: row for row in read_rows(out_dir / "failures.csv")}
         rows[name] = {"name": name, "run_id": config.run_id(), "reason": message}
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=FAILURE_COLUMNS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(sorted(rows.values(), key=lambda row: row["name"]))
-        with atomic_write(out_dir / "failures.csv") as temporary:
-            Path(temporary).write_text(buffer.getvalue())
+        write_rows(out_dir / "failures.csv", rows.values(), FAILURE_COLUMNS)
 
 
 def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=None):
@@ -333,10 +329,9 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     write_configs(preset, config_dir)
     configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
     configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
-    listed = [row for table in ("runs.csv", "failures.csv") for row in read_rows(out_dir / table)]
+    listed = _listed(out_dir)
     order = list(configs) if only is None else list(dict.fromkeys(only))
-    pending = {name: configs[name] for name in order
-               if not any(row["name"] == name and row["run_id"] == configs[name].run_id() for row in listed)}
+    pending = {name: configs[name] for name in order if (name, configs[name].run_id()) not in listed}
     show = sys.stderr.isatty() if progress is None else progress
     done = []
     bar = tqdm(total=len(pending), disable=not show, unit="run", mininterval=5.0)
