@@ -121,14 +121,12 @@ def _shear_exponents(rows):
 def _cell_check_variables():
     """The paper base case in its 20 d cell at `fast` against the 40 d, tolerance 1e-4 probe."""
     probe = read_rows(paths.PROCESSED / "probes" / "base_L40_tol1e-4" / "runs.csv")
-    base = base_columns("paper")
-    rows = [row for row in read_rows(paths.runs_csv("paper"))
-            if all(row[key] == value for key, value in base.items())]
+    small, _ = scaling_family(read_rows(paths.runs_csv("paper")), base_columns("paper"))
     keys = ("length_small", "tolerance_small", "length_large", "tolerance_large", "cost_ratio", "slip_small",
             "slip_large", "slip_difference", "velocity_small", "velocity_large")
-    if not probe or not rows:
+    if not probe or small is None:
         return {f"check_{key}": NOT_AVAILABLE for key in keys}
-    small, large = rows[0], probe[0]
+    large = probe[0]
     return {"check_length_small": number(small["length"]), "check_tolerance_small": number(small["tolerance"]),
             "check_length_large": number(large["length"]), "check_tolerance_large": number(large["tolerance"]),
             "check_cost_ratio": number(large["wall_seconds"] / small["wall_seconds"], 2),
