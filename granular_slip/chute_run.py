@@ -84,12 +84,10 @@ class ChuteRun:
         self.path = Path(path)
         self.checkpoint_path = checkpoint_path(self.path)
         run = config.run
-        dt = config.dt()
-        self.sample_every = max(1, round(run.sampling_interval / dt))
-        self.snapshot_every = max(1, round(run.snapshot_interval / dt))
-        self.flow_steps = round(run.duration / dt)
-        self.window_steps = round(run.averaging_window / dt)
-        self.settle_steps = round(run.settle_duration / dt)
+        steps = _step_counts(config)
+        self.sample_every, self.snapshot_every = steps["sample_every"], steps["snapshot_every"]
+        self.flow_steps, self.window_steps = steps["flow_steps"], steps["window_steps"]
+        self.settle_steps = steps["settle_steps"]
         if self.window_steps // self.sample_every < MIN_WINDOW_SAMPLES:
             raise ConfigError(
                 f"run.averaging_window = {run.averaging_window!r} is out of range: must hold at least "
@@ -372,13 +370,21 @@ def results_tables(summary, window, config):
     return table, wall
 
 
+def _step_counts(config):
+    """The [run] intervals of ``config`` in time steps."""
+    run, dt = config.run, config.dt()
+    return {"sample_every": max(1, round(run.sampling_interval / dt)),
+            "snapshot_every": max(1, round(run.snapshot_interval / dt)),
+            "flow_steps": round(run.duration / dt), "window_steps": round(run.averaging_window / dt),
+            "settle_steps": round(run.settle_duration / dt)}
+
+
 def _window_frames(frames, tilt_time, config):
     """The frames of the final averaging window (those of the samples), the flow starting at ``tilt_time``."""
-    dt = config.dt()
-    sample_every = max(1, round(config.run.sampling_interval / dt))
-    start = (round(config.run.duration / dt) - round(config.run.averaging_window / dt)) * dt
+    dt, steps = config.dt(), _step_counts(config)
+    start = (steps["flow_steps"] - steps["window_steps"]) * dt
     return [f for f in frames if f.time - tilt_time > start * (1 + 1e-12)
-            and round((f.time - tilt_time) / dt) % sample_every == 0]
+            and round((f.time - tilt_time) / dt) % steps["sample_every"] == 0]
 
 
 def summarize_run_file(config, path):
