@@ -5,6 +5,8 @@ TOML files to ``data/configs/<preset>/`` and run resumably:
 
 * a run whose processed row (same ``run_id``) is already in
   ``data/processed/<preset>/runs.csv`` is skipped;
+* a run's ``steady`` column is the verdict of :func:`granular_slip.analysis.steady.is_steady`
+  under the preset's ``velocity_drift_bound`` (5 % unless the preset says otherwise);
 * a crashed or interrupted run restarts from its checkpoint
   (``data/runs/<preset>/<name>.h5.checkpoint``);
 * a run whose simulation fails (:class:`~granular_slip.SimulationError`: a
@@ -34,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
 from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
@@ -52,11 +55,13 @@ RESULT_COLUMNS = ("n_bodies", "bed_height_over_d", *sorted(set(WALL_UNITS) - {"m
 
 @dataclass(frozen=True)
 class Preset:
-    """A campaign: its base parameters and the list of variations."""
+    """A campaign: its base parameters, the list of variations and the velocity-drift bound
+    its runs are judged steady by (dimensionless, see :mod:`granular_slip.analysis.steady`)."""
 
     description: str
     base: dict
     variations: tuple
+    velocity_drift_bound: float = VELOCITY_DRIFT
 
 
 #: Base configuration of the letter's campaign (every variation changes some of it).
@@ -115,6 +120,12 @@ PRESETS = {
         base=PAPER_BASE,
         variations=_paper_variations(),
     ),
+    # The quick cell's 153 grains fluctuate: over 3 s windows on the plateaus of its flows
+    # (6-14 s of flow, 24 windows of elongated mu_pw 0.65, 0.7, 0.8 and regular 0.65) the velocity
+    # drift of a flow that has stopped accelerating scatters with an rms of 0.055, so the paper's 5 %
+    # bound is a coin toss. Its runs are judged by 15 % (2.7 rms: a stationary flow exceeds it
+    # with a probability below 1 % if the drift is Gaussian); a true creep under that bound moves a
+    # window average by at most half of it.
     "quick": Preset(
         description="a shallow, short cell (H = 15 d, L = 10 d, theta = 30 deg), 10 s of flow, three mu_pw per shape",
         base={
@@ -126,6 +137,7 @@ PRESETS = {
                     "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },
         variations=_quick_variations(),
+        velocity_drift_bound=0.15,
     ),
 }
 
@@ -181,8 +193,9 @@ def write_configs(preset, directory):
     return paths
 
 
-def processed_row(name, config, summary):
-    """One row of runs.csv from a configuration and its run summary."""
+def processed_row(name, config, summary, *, velocity_drift_bound=VELOCITY_DRIFT):
+    """One row of runs.csv from a configuration and its run summary, judged steady under
+    ``velocity_drift_bound`` (see :func:`granular_slip.analysis.steady.is_steady`)."""
     p, c = config.particles, config.chute
     row = {"name": name, "run_id": config.run_id(), "shape": p.shape, "elliptic_factor": p.elliptic_factor,
            "mu_pw": config.base.friction, "mu_p": p.friction, "angle_deg": c.angle_deg, "height": c.height,
@@ -190,6 +203,8 @@ def processed_row(name, config, summary):
            "dt_scaled": config.dt() * math.sqrt(c.gravity / p.diameter), "tolerance": config.solver.tolerance,
            "seed": config.run.seed}
     row.update({column: summary[column] for column in RESULT_COLUMNS})
+    row["steady"] = is_steady(summary["velocity_drift"], summary["energy_drift"], summary["momentum_balance_error"],
+                              summary["flowing"], velocity_drift_bound=velocity_drift_bound)
     return row
 
 
@@ -275,11 +290,11 @@ def _run_one(config_toml, run_path, name, out_dir):
     return summary
 
 
-def _record(out_dir, name, config, summary):
+def _record(out_dir, name, config, summary, velocity_drift_bound):
     """Add a finished run's row to runs.csv (merged with rows other processes wrote) and its profiles."""
     with _exclusive(out_dir / "runs.csv.lock", wait=True):
         rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
-        rows[name] = processed_row(name, config, summary)
+        rows[name] = processed_row(name, config, summary, velocity_drift_bound=velocity_drift_bound)
         write_rows(out_dir / "runs.csv", rows.values())
     write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
 
@@ -349,7 +364,7 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
                 print(f"campaign {preset}: run {name} failed: {summary['_failure']} (in failures.csv; "
                       "remove its row to retry)", file=sys.stderr)
                 continue
-            _record(out_dir, name, configs[name], summary)
+            _record(out_dir, name, configs[name], summary, PRESETS[preset].velocity_drift_bound)
             done.append(name)
             bar.set_postfix_str(name)
     bar.close()

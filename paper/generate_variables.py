@@ -218,10 +218,10 @@ def _configuration_variables(preset):
     }
 
 
-def _criteria_variables():
-    """The thresholds of the steady-state verdict, the flow criterion and the fits."""
-    return {"steady_velocity_drift": percent(steady_state.VELOCITY_DRIFT),
-            "steady_energy_drift": percent(steady_state.ENERGY_DRIFT),
+def _criteria_variables(preset):
+    """The thresholds of the preset's steady-state verdict, the flow criterion and the fits."""
+    bound = PRESETS[preset].velocity_drift_bound
+    return {"steady_velocity_drift": percent(bound), "steady_energy_drift": percent(2 * bound),
             "steady_momentum_balance": percent(steady_state.MOMENTUM_BALANCE),
             "flow_velocity": number(FLOW_VELOCITY), "hstop_deceleration": percent(DECELERATION),
             "confidence": percent(CONFIDENCE),
@@ -257,7 +257,7 @@ def variables():
     steady = _steady(rows)
     table = fit_table(paths.DATA, preset)
     out = _configuration_variables(preset)
-    out.update(_criteria_variables())
+    out.update(_criteria_variables(preset))
     out.update({f"letter_{k}": number(v) for k, v in LETTER.items() if k not in ("flow_excess",)})
     out["letter_flow_excess"] = percent(LETTER["flow_excess"])
     out.update({"n_runs": str(len(rows)), "n_steady": str(len(steady)),

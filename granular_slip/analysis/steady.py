@@ -12,17 +12,20 @@ Over the final averaging window of duration T (samples at times t):
   base stresses of the chute's series (impulses summed over every step) it is
   the window's effective wall friction mu_w, exact in time.
 
-The run is steady when the velocity drift is below 5 %, the energy drift below
-10 % (KE ~ v^2) and the momentum balance holds within 5 %. A bed that keeps
-accelerating (tan(theta) > mu_pw, or theta above the bulk friction) fails the
-first two; one that jammed is steady with ``flowing = False``.
+The run is steady (`is_steady`) when the velocity drift is below 5 %, the
+energy drift below twice that (KE ~ v^2) and the momentum balance holds within
+5 %. A bed that keeps accelerating (tan(theta) > mu_pw, or theta above the bulk
+friction) fails the first two; one that jammed is steady with
+``flowing = False``. The 5 % is the bound of beds of some hundreds of grains
+over a 3 s window; a smaller cell fluctuates more and a campaign may judge its
+runs by a wider bound (``Preset.velocity_drift_bound`` of
+:mod:`granular_slip.campaign`).
 """
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 VELOCITY_DRIFT = 0.05
-ENERGY_DRIFT = 0.10
 MOMENTUM_BALANCE = 0.05
 
 
@@ -44,6 +47,29 @@ class SteadyState:
 def _relative_drift(t, values, floor):
     slope = np.polyfit(t, values, 1)[0]
     return float(abs(slope) * (t[-1] - t[0]) / max(abs(float(np.mean(values))), floor))
+
+
+def is_steady(velocity_drift, energy_drift, momentum_balance_error, flowing, *,
+              velocity_drift_bound=VELOCITY_DRIFT):
+    """The steady verdict from its three measures (see the module docstring).
+
+    Parameters
+    ----------
+    velocity_drift, energy_drift, momentum_balance_error : float
+        Relative drifts over the window and the momentum-balance error (dimensionless).
+    flowing : bool
+        A bed at rest is steady whatever its momentum balance.
+    velocity_drift_bound : float
+        Bound of the velocity drift, > 0; the energy drift's is twice it.
+
+    Returns
+    -------
+    bool
+    """
+    if not velocity_drift_bound > 0:
+        raise ValueError(f"velocity_drift_bound must be > 0, got {velocity_drift_bound!r}")
+    return bool(velocity_drift < velocity_drift_bound and energy_drift < 2 * velocity_drift_bound
+                and (momentum_balance_error < MOMENTUM_BALANCE or not flowing))
 
 
 def steady_state(time, mean_velocity, kinetic_energy, base_shear, base_normal, *, window, tan_theta,
@@ -79,6 +105,5 @@ def steady_state(time, mean_velocity, kinetic_energy, base_shear, base_normal, *
     ratio = shear / normal if normal > 0 else np.inf
     balance = abs(ratio / tan_theta - 1.0) if tan_theta > 0 else abs(ratio)
     flowing = float(np.mean(np.abs(np.asarray(mean_velocity)[last]))) > 0.01 * velocity_scale
-    steady = v_drift < VELOCITY_DRIFT and e_drift < ENERGY_DRIFT and (balance < MOMENTUM_BALANCE or not flowing)
-    return SteadyState(steady=bool(steady), flowing=bool(flowing), velocity_drift=v_drift, energy_drift=e_drift,
+    return SteadyState(steady=is_steady(v_drift, e_drift, balance, flowing), flowing=bool(flowing), velocity_drift=v_drift, energy_drift=e_drift,
                        momentum_balance_error=float(balance), traction_ratio=float(ratio))

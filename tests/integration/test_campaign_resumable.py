@@ -8,6 +8,7 @@ import pytest
 from _chute_configs import SMALL
 
 from granular_slip import campaign
+from granular_slip.analysis.steady import is_steady
 from granular_slip.campaign import PRESETS, Preset, read_rows, run_campaign
 
 TINY = Preset(
@@ -88,3 +89,17 @@ def test_text_columns_stay_text_when_they_look_like_numbers(tmp_path):
     path = tmp_path / "failures.csv"
     path.write_text("name,run_id,reason\n1e5,123456789012,7\n")
     assert read_rows(path) == [{"name": "1e5", "run_id": "123456789012", "reason": "7"}]
+
+
+
+def test_rows_are_judged_steady_by_the_presets_bound(monkeypatch, tmp_path):
+    # the tiny runs drift by 20-33 % over their window: steady only under a wide bound, and then
+    # only where the momentum balance holds too
+    wide = Preset(description=TINY.description, base=TINY.base, variations=TINY.variations, velocity_drift_bound=0.5)
+    monkeypatch.setitem(PRESETS, "wide", wide)
+    run_campaign("wide", root=tmp_path, jobs=1, progress=False)
+    rows = read_rows(tmp_path / "processed" / "wide" / "runs.csv")
+    measures = [(row["velocity_drift"], row["energy_drift"], row["momentum_balance_error"], row["flowing"])
+                for row in rows]
+    assert [row["steady"] for row in rows] == [is_steady(*m, velocity_drift_bound=0.5) for m in measures]
+    assert any(row["steady"] for row in rows) and not any(is_steady(*m) for m in measures)

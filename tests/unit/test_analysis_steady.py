@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from granular_slip.analysis.steady import MOMENTUM_BALANCE, VELOCITY_DRIFT, steady_state
+from granular_slip.analysis.steady import MOMENTUM_BALANCE, VELOCITY_DRIFT, is_steady, steady_state
 
 TAN = math.tan(math.radians(29.0))
 T = np.linspace(0.0, 3.0, 301)
@@ -54,3 +54,26 @@ def test_bed_at_rest_is_steady_and_not_flowing():
 def test_window_of_fewer_than_three_samples_is_refused():
     with pytest.raises(ValueError, match="fewer than 3 samples"):
         _verdict(np.ones_like(T), window=0.015)
+
+
+@pytest.mark.parametrize("drift, bound, steady", [(0.08, VELOCITY_DRIFT, False), (0.08, 0.15, True),
+                                                  (0.16, 0.15, False)])
+def test_a_wider_bound_admits_a_larger_drift_and_no_more(drift, bound, steady):
+    # the energy drift of a drifting flow is about twice its velocity drift (KE ~ v^2)
+    assert is_steady(drift, 2 * drift * 0.99, 0.0, True, velocity_drift_bound=bound) is steady
+
+
+def test_energy_drift_bound_is_twice_the_velocity_bound():
+    assert is_steady(0.01, 0.29, 0.0, True, velocity_drift_bound=0.15)
+    assert not is_steady(0.01, 0.31, 0.0, True, velocity_drift_bound=0.15)
+
+
+def test_verdict_of_the_series_is_is_steady_of_its_measures():
+    verdict = _verdict(1.0 + 0.1 * T)
+    assert verdict.steady is is_steady(verdict.velocity_drift, verdict.energy_drift, verdict.momentum_balance_error,
+                                       verdict.flowing)
+
+
+def test_bound_must_be_positive():
+    with pytest.raises(ValueError, match="velocity_drift_bound must be > 0"):
+        is_steady(0.0, 0.0, 0.0, True, velocity_drift_bound=0.0)
