@@ -4,14 +4,14 @@ Protocol. For each inclination theta, the bed height H (in mean diameters d)
 separating beds that flow from beds that stay at rest is bracketed by
 bisection:
 
-1. the upper end of the start bracket (default 40 d) is tried first: if it does
-   not flow, h_stop(theta) > 40 d and the search ends (bracket [40 d, inf));
+1. the upper end of the start bracket (default 32 d) is tried first: if it does
+   not flow, h_stop(theta) > 32 d and the search ends (bracket [32 d, inf));
 2. then the lower end (default 4 d): if it flows, h_stop(theta) < 4 d and the
    search ends (bracket [0, 4 d]);
 3. otherwise the midpoint of the bracket is tried and replaces the end with the
    same outcome, until the bracket is narrower than ``resolution`` (2 d) or
-   ``max_bisections`` (5) midpoints were tried. From [4 d, 40 d] both rules
-   stop after 5 midpoints (width 1.125 d): 7 runs per angle.
+   ``max_bisections`` (5) midpoints were tried. From [4 d, 32 d] the
+   resolution stops it after 4 midpoints (width 1.75 d): 6 runs per angle.
 
 h_stop is the midpoint of the final bracket; an angle whose bracket stayed open
 has none (NaN) and is left out of the fit.
@@ -60,21 +60,24 @@ from granular_slip.campaign import run_name
 from granular_slip.chute_run import ChuteRun, complete_run
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
+from granular_slip.presets import SOLVER_PRESETS
 
 #: Start bracket of the bisection on H / d, the bracket width and midpoint count that stop it.
-LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 40.0, 2.0, 5
+LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 32.0, 2.0, 5
 #: A bed flows when <v_x> exceeds this fraction of sqrt(g d) ...
 FLOW_VELOCITY = 0.01
 #: ... and its relative velocity loss over the window, -a T / <v_x>, is below this.
 DECELERATION = VELOCITY_DRIFT
 #: Probability of the intervals of the h_stop fit.
 CONFIDENCE = 0.95
-#: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial).
+#: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
+#: in the paper campaign's 20 d cell with its ``fast`` solver preset; 2 s of observation after the
+#: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, data/README.md).
 HSTOP_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5, "density": 1000.0},
     "base": {"friction": 0.8},
     "chute": {"length": 20.0},
-    "solver": {"dt_scaled": 0.01, "tolerance": 1e-4, "max_iterations": 20000},
+    "solver": dict(SOLVER_PRESETS["fast"]),
     "run": {"duration": 2.0, "settle_duration": 0.5, "averaging_window": 0.5, "sampling_interval": 0.01,
             "snapshot_interval": 0.5, "checkpoint_interval": 2000},
 }

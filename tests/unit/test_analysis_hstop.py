@@ -25,40 +25,40 @@ class FakeBed:
         return bool(flows), 0.05 if flows else 0.0
 
 
-@pytest.mark.parametrize("angle", [23.0, 24.0, 25.0, 26.5, 28.0])
+@pytest.mark.parametrize("angle", [23.5, 24.0, 25.0, 26.5, 28.0])
 def test_bisection_brackets_the_true_hstop(angle):
     truth = float(hstop_height(angle, THETA1, THETA2, LENGTH))
-    assert 4 < truth < 40
+    assert 4 < truth < 32
     bed = FakeBed()
     (point,) = measure_hstop([angle], bed)
     assert point.bracketed
     assert point.low < truth <= point.high
     assert point.high - point.low < 2.0
-    assert len(point.trials) == len(bed.calls) == 7  # both ends, then 5 midpoints of [4, 40]
-    assert bed.calls[:2] == [(angle, 40.0), (angle, 4.0)]
-    assert all(4.0 <= h <= 40.0 for _, h in bed.calls)
+    assert len(point.trials) == len(bed.calls) == 6  # both ends, then 4 midpoints of [4, 32] (width 1.75 d)
+    assert bed.calls[:2] == [(angle, 32.0), (angle, 4.0)]
+    assert all(4.0 <= h <= 32.0 for _, h in bed.calls)
     assert point.h_stop == pytest.approx(0.5 * (point.low + point.high))
     assert [t.flowing for t in point.trials] == [h > truth for _, h in bed.calls]
 
 
 def test_bisection_stops_on_resolution_or_count():
     (coarse,) = measure_hstop([26.0], FakeBed(), resolution=10.0)
-    assert coarse.high - coarse.low < 10.0 and len(coarse.trials) == 2 + 2  # 36 -> 18 -> 9
+    assert coarse.high - coarse.low < 10.0 and len(coarse.trials) == 2 + 2  # 28 -> 14 -> 7
     (short,) = measure_hstop([26.0], FakeBed(), max_bisections=1)
-    assert len(short.trials) == 3 and short.high - short.low == 18.0
+    assert len(short.trials) == 3 and short.high - short.low == 14.0
 
 
 def test_open_brackets_outside_the_start_interval():
     steep, gentle = measure_hstop([32.5, 21.5], FakeBed())
-    assert hstop_height(32.5, THETA1, THETA2, LENGTH) < 4 and hstop_height(21.5, THETA1, THETA2, LENGTH) > 40
+    assert hstop_height(32.5, THETA1, THETA2, LENGTH) < 4 and hstop_height(21.5, THETA1, THETA2, LENGTH) > 32
     assert (steep.low, steep.high) == (0.0, 4.0) and not steep.bracketed and math.isnan(steep.h_stop)
-    assert (gentle.low, gentle.high) == (40.0, math.inf) and len(gentle.trials) == 1
+    assert (gentle.low, gentle.high) == (32.0, math.inf) and len(gentle.trials) == 1
     assert math.isnan(gentle.h_stop)
 
 
 def test_bisection_refuses_out_of_order_trials():
     search = Bisection(25.0)
-    with pytest.raises(ValueError, match="expected a trial at angle 25.0, height 40.0"):
+    with pytest.raises(ValueError, match="expected a trial at angle 25.0, height 32.0"):
         search.record(Trial(25.0, 4.0, False, 0.0))
     with pytest.raises(RuntimeError, match="not over"):
         search.result()
