@@ -1,4 +1,5 @@
-"""Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md.
+"""Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
+scaling.md, quick.md.
 
     python paper/generate_variables.py
 
@@ -410,6 +411,32 @@ def scaling_markdown(rows, base):
     return "\n".join(lines) + "\n\nIn brackets: the difference from the base case (first row).\n"
 
 
+def quick_markdown():
+    """The quick campaign's slip law (test (b) of issue 4) beside the paper campaign's, per shape, from
+    their published ``slip_law.json``."""
+    laws = {name: paths.processed(name) / "slip_law.json" for name in ("quick", "paper")}
+    if not all(path.exists() for path in laws.values()):
+        return ("```{note}\nThe quick and paper campaigns' slip laws are compared once both "
+                "`data/processed/quick/slip_law.json` and `data/processed/paper/slip_law.json` exist.\n```\n")
+    published = {name: json.loads(path.read_text()) for name, path in laws.items()}
+    quick = RunConfig.from_dict(PRESETS["quick"].base)
+    lines = ["| shape | quick: runs | quick: A | quick: B | paper: runs | paper: A | paper: B | A quick/paper − 1 "
+             "| B quick − paper |", "|" + "---|" * 9]
+    for shape in ("elongated", "regular"):
+        q, w = published["quick"].get(shape), published["paper"].get(shape)
+        if q is None or w is None:
+            continue
+        both = q["A"] is not None and w["A"] is not None
+        lines.append(f"| {shape} | {q['n_points']} | {number(q['A'])} {interval(q['A_ci'])} | "
+                     f"{number(q['B'])} {interval(q['B_ci'])} | {w['n_points']} | {number(w['A'])} {interval(w['A_ci'])} | "
+                     f"{number(w['B'])} {interval(w['B_ci'])} | "
+                     + (f"{q['A'] / w['A'] - 1:+.0%} | {q['B'] - w['B']:+.2f} |" if both else "n/a | n/a |"))
+    return ("\n".join(lines) + f"\n\nQuick cell: H = {number(quick.chute.height)} d, L = {number(quick.chute.length)} d, "
+            f"θ = {number(quick.chute.angle_deg)}°, {number(quick.run.duration)} s of flow, the last "
+            f"{number(quick.run.averaging_window)} s averaged; its runs are judged steady under a velocity drift of "
+            f"{percent(PRESETS['quick'].velocity_drift_bound)} (the paper's: {percent(PRESETS['paper'].velocity_drift_bound)}).\n")
+
+
 def _write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -423,6 +450,7 @@ def main():
     _write(paths.TABLE_MD, table_markdown(strings))
     _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
     _write(paths.GENERATED / "presets.md", presets_markdown())
+    _write(paths.GENERATED / "quick.md", quick_markdown())
     _write(paths.GENERATED / "scaling.md", scaling_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())))
     return 0
 

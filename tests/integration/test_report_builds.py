@@ -66,6 +66,8 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     assert variables["n_failed"] == str(len(failures))
     assert all(row["name"] in pages["comparison"] and row["reason"] in pages["comparison"] for row in failures)
     assert f"median {variables['shear_exponent_median']}, runs {variables['shear_exponent_range']}" in pages["comparison"]
+    quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
+    assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()
