@@ -105,5 +105,6 @@ def steady_state(time, mean_velocity, kinetic_energy, base_shear, base_normal, *
     ratio = shear / normal if normal > 0 else np.inf
     balance = abs(ratio / tan_theta - 1.0) if tan_theta > 0 else abs(ratio)
     flowing = float(np.mean(np.abs(np.asarray(mean_velocity)[last]))) > 0.01 * velocity_scale
-    return SteadyState(steady=is_steady(v_drift, e_drift, balance, flowing), flowing=bool(flowing), velocity_drift=v_drift, energy_drift=e_drift,
-                       momentum_balance_error=float(balance), traction_ratio=float(ratio))
+    return SteadyState(steady=is_steady(v_drift, e_drift, balance, flowing), flowing=bool(flowing),
+                       velocity_drift=v_drift, energy_drift=e_drift, momentum_balance_error=float(balance),
+                       traction_ratio=float(ratio))
