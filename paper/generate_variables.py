@@ -1,5 +1,5 @@
 """Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
-scaling.md, quick.md.
+scaling.md, quick.md, shear_definitions.md.
 
     python paper/generate_variables.py
 
@@ -23,16 +23,18 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CONFIDENCE, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
-                                        exclusion_reason, fit_table, letter_agreement)
+                                        exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
+                                        wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
-from granular_slip.analysis.shear import SURFACE_BAND, WALL_BAND, shear_rate_exponent  # noqa: E402
+from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
+                                          shear_rate_exponent, wall_shear_rates)
 from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
 from granular_slip.presets import SOLVER_PRESETS, measured_setting  # noqa: E402
-from granular_slip.sampling import WallSlip  # noqa: E402
+from granular_slip.sampling import SHEAR_RATE_BAND, WallSlip  # noqa: E402
 
 #: The letter's claims, as it states them (its slip-law fits are in LETTER_SLIP_LAWS).
 LETTER = {
@@ -437,6 +439,37 @@ def quick_markdown():
             f"{percent(PRESETS['quick'].velocity_drift_bound)} (the paper's: {percent(PRESETS['paper'].velocity_drift_bound)}).\n")
 
 
+def shear_definitions_markdown(rows, base_factor):
+    """A and B of each shape's fitted runs under each definition of the wall shear rate
+    (:func:`granular_slip.analysis.shear.wall_shear_rates`), from their committed profiles."""
+    names = [*SHEAR_RATE_DEFINITIONS, "depth average"]
+    bands = {name: f"slab centres in [{number(low)} d, {number(high)} d]" for name, (low, high)
+             in SHEAR_RATE_DEFINITIONS.items()}
+    bands["depth average"] = "(v<sub>x</sub>(h) − v<sub>slip</sub>)/h, h the free surface"
+    lines = ["| shape | γ̇<sub>w</sub> | definition | runs | A | B | median γ̇<sub>w</sub> / ours |", "|" + "---|" * 7]
+    for shape, factor in (("elongated", base_factor), ("regular", 1.0)):
+        fitted = [row for row in partition_runs(rows, shape=shape, elliptic_factor=factor)[0]
+                  if paths.profile_npz(row["name"]).exists()]
+        if len(fitted) < MIN_FIT_POINTS:
+            continue
+        rates = []
+        for row in fitted:
+            with np.load(paths.profile_npz(row["name"])) as data:
+                rates.append(wall_shear_rates(data["y"], data["velocity"][:, 0], data["solid_fraction"],
+                                              row["v_slip"], diameter(row)))
+        ratios = [wall_ratio(row) for row in fitted]
+        for name in names:
+            slips = [row["v_slip"] / (rate[name] * diameter(row)) for row, rate in zip(fitted, rates)]
+            fit = fit_slip_law(ratios, slips)
+            relative = np.median([rate[name] / row["gamma_dot_wall"] for row, rate in zip(fitted, rates)])
+            label = f"{name} (ours)" if SHEAR_RATE_DEFINITIONS.get(name) == SHEAR_RATE_BAND else name
+            lines.append(f"| {shape} | {label} | {bands[name]} | {len(fitted)} | {number(fit.A)} {interval(fit.A_ci)} "
+                         f"| {number(fit.B)} {interval(fit.B_ci)} | {number(relative)} |")
+    if len(lines) == 2:
+        return "```{note}\nNo shape has three fitted runs with profiles yet.\n```\n"
+    return "\n".join(lines) + "\n\nLayer k is the slab between (k − 1) d and k d above the base.\n"
+
+
 def _write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -451,6 +484,8 @@ def main():
     _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
     _write(paths.GENERATED / "presets.md", presets_markdown())
     _write(paths.GENERATED / "quick.md", quick_markdown())
+    _write(paths.GENERATED / "shear_definitions.md",
+           shear_definitions_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())["elliptic_factor"]))
     _write(paths.GENERATED / "scaling.md", scaling_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())))
     return 0
 

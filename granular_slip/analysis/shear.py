@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granular_slip.sampling import bulk_solid_fraction
+from granular_slip.sampling import SHEAR_RATE_BAND, band_shear_rate, bulk_solid_fraction
 
 #: Slabs nearer the wall or the free surface than these (in d) are left out of the fit.
 WALL_BAND, SURFACE_BAND = 3.0, 5.0
@@ -125,3 +125,38 @@ def shear_rate_exponent(y, solid_fraction, shear_rate, *, wall_band=WALL_BAND, s
                          f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
     exponent, log_prefactor = np.polyfit(np.log(surface - y[chosen]), np.log(rate[chosen]), 1)
     return ShearRateFit(float(exponent), float(np.exp(log_prefactor)), surface, int(np.count_nonzero(chosen)))
+
+
+#: Definitions of the wall shear rate gamma_dot_w compared by :func:`wall_shear_rates`: bands of slab
+#: centres in diameters (least-squares slope, :func:`granular_slip.sampling.band_shear_rate`); the
+#: campaign's is :data:`granular_slip.sampling.SHEAR_RATE_BAND`.
+SHEAR_RATE_DEFINITIONS = {"layers 1-2": (0.0, 2.0), "layers 2-4": SHEAR_RATE_BAND, "layers 1-4": (0.0, 4.0)}
+
+
+def wall_shear_rates(y, velocity_x, solid_fraction, v_slip, diameter):
+    """The wall shear rate under each definition of :data:`SHEAR_RATE_DEFINITIONS`, and depth-averaged.
+
+    The letter does not say how its gamma_dot at the wall is measured; these are the candidates
+    whose slip laws the report compares.
+
+    Parameters
+    ----------
+    y, velocity_x, solid_fraction : ndarray of shape (n_slabs,)
+        Slab centres [m], velocity along the flow [m/s] (NaN in empty slabs), solid fraction.
+    v_slip : float
+        Slip velocity [m/s].
+    diameter : float
+        Mean diameter d [m].
+
+    Returns
+    -------
+    dict of str to float
+        [1/s], by definition name, and ``"depth average"``: ``(v_x(h) - v_slip) / h``, h the free
+        surface (:func:`free_surface`) and v_x(h) interpolated between the filled slabs.
+    """
+    y, vx = np.asarray(y, dtype=np.float64), np.asarray(velocity_x, dtype=np.float64)
+    rates = {name: band_shear_rate(y, vx, diameter, band) for name, band in SHEAR_RATE_DEFINITIONS.items()}
+    surface = free_surface(y / diameter, solid_fraction) * diameter
+    filled = np.isfinite(vx)
+    rates["depth average"] = float((np.interp(surface, y[filled], vx[filled]) - v_slip) / surface)
+    return rates

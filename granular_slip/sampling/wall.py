@@ -19,8 +19,14 @@ flow direction. Over a window of frames:
   the depth of the contact below the centre: the split is exact when
   contacts lie half a diameter below the centres;
 * ``shear_rate`` (gamma_dot_w) = slope of the least-squares line through the
-  slab velocities v_x(y) at the slab centres in ``[band[0] d, band[1] d]``,
-  d the mass-weighted mean diameter, default band ``[0.5 d, 3.5 d]``;
+  slab velocities v_x(y) at the slab centres in ``[band[0] d, band[1] d]``
+  (`band_shear_rate`), d the mass-weighted mean diameter, default band
+  ``[1 d, 4 d]``: with slabs one diameter wide its edges fall on slab faces,
+  so the slabs it holds (the 2nd to 4th layers, centres 1.5, 2.5, 3.5 d) do
+  not depend on d being a little above or below the slab width (a band edge
+  on a slab centre, such as 0.5 d, would take or drop that slab with the
+  polydispersity's shift of d). The first layer is left out: its slab holds
+  the grains touching the base, whose velocity is the slip;
 * ``mu_w`` with ``mu_w_method="contacts"`` (default) = ``|sum f_x| / sum f_y``
   over all base contacts of the window, f the force of the base on the
   grains: the tangential over the normal traction of the wall, exact whatever
@@ -56,6 +62,40 @@ def _base_wall_index(frame):
     raise ValueError("WallSlip: the frame has no base wall (line y = 0 with normal +y)")
 
 
+#: Heights of the slab centres of the wall shear-rate fit, in mean diameters (module docstring).
+SHEAR_RATE_BAND = (1.0, 4.0)
+
+
+def band_shear_rate(y, velocity_x, diameter, band=SHEAR_RATE_BAND):
+    """Least-squares slope of v_x(y) over the slab centres in ``[band[0] d, band[1] d]``.
+
+    Parameters
+    ----------
+    y, velocity_x : ndarray of shape (n_slabs,)
+        Slab centres [m] and velocities along the flow [m/s]; NaN velocities (empty slabs) are skipped.
+    diameter : float
+        Mean diameter d [m].
+    band : tuple of float
+        In diameters.
+
+    Returns
+    -------
+    float
+        [1/s].
+
+    Raises
+    ------
+    ValueError
+        Fewer than two slabs with a velocity in the band.
+    """
+    y, velocity_x = np.asarray(y, dtype=float), np.asarray(velocity_x, dtype=float)
+    in_band = (y >= band[0] * diameter) & (y <= band[1] * diameter) & np.isfinite(velocity_x)
+    if np.count_nonzero(in_band) < 2:
+        raise ValueError(f"band_shear_rate: fewer than two slabs with mass in the band {tuple(band)} diameters")
+    y, vx = y[in_band], velocity_x[in_band]
+    return float(np.sum((y - y.mean()) * (vx - vx.mean())) / np.sum((y - y.mean()) ** 2))
+
+
 class WallSlip:
     """Slip velocity and its sliding and rolling parts, wall shear rate, wall friction.
 
@@ -69,14 +109,14 @@ class WallSlip:
         Grain material density rho_p [kg/m^3], > 0.
     band : tuple of float
         Lower and upper bound of the heights of the slab centres used to fit
-        the wall shear rate, in mean diameters; default ``(0.5, 3.5)``.
+        the wall shear rate, in mean diameters; default ``(1.0, 4.0)``.
     mu_w_method : {"contacts", "stress"}
         How :attr:`mu_w` is measured; default ``"contacts"``.
     friction : float, optional
         The base's Coulomb coefficient mu_pw, >= 0, for :attr:`sliding_fraction`.
     """
 
-    def __init__(self, grid, density, band=(0.5, 3.5), mu_w_method="contacts", friction=None):
+    def __init__(self, grid, density, band=SHEAR_RATE_BAND, mu_w_method="contacts", friction=None):
         low, high = band
         if not (math.isfinite(low) and math.isfinite(high) and 0 <= low < high):
             raise ValueError(f"WallSlip: band must satisfy 0 <= band[0] < band[1] (diameters), got {band!r}")
@@ -140,17 +180,7 @@ class WallSlip:
             raise ValueError("WallSlip.compute: no grain touches the base in the frames given")
         diameter = profiles.mean_diameter
         centres = profiles.y
-        in_band = (
-            (centres >= self._band[0] * diameter)
-            & (centres <= self._band[1] * diameter)
-            & np.isfinite(profiles.velocity[:, 0])
-        )
-        if np.count_nonzero(in_band) < 2:
-            raise ValueError(
-                f"WallSlip.compute: fewer than two slabs with mass in the band {self._band} diameters"
-            )
-        y, vx = centres[in_band], profiles.velocity[in_band, 0]
-        shear_rate = float(np.sum((y - y.mean()) * (vx - vx.mean())) / np.sum((y - y.mean()) ** 2))
+        shear_rate = band_shear_rate(centres, profiles.velocity[:, 0], diameter, self._band)
         stress = profiles.stress[0]
         pressure = float(0.5 * (stress[0, 0] + stress[1, 1]))
         if self._mu_w_method == "contacts":

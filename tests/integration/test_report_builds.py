@@ -66,6 +66,12 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     assert variables["n_failed"] == str(len(failures))
     assert all(row["name"] in pages["comparison"] and row["reason"] in pages["comparison"] for row in failures)
     assert f"median {variables['shear_exponent_median']}, runs {variables['shear_exponent_range']}" in pages["comparison"]
+    for shape in ("elongated", "regular"):
+        entry = table.get(shape)
+        if entry is not None and entry["A"] is not None:  # our definition of gamma_dot_w refits to the published law
+            ours = (f"| {shape} | layers 2-4 (ours) | slab centres in [1 d, 4 d] | {entry['n_points']} | "
+                    f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | ")
+            assert ours in (ROOT / "paper" / "_generated" / "shear_definitions.md").read_text()
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())

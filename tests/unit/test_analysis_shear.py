@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import shear as module_under_test
-from granular_slip.analysis.shear import free_surface, shear_rate_exponent
+from granular_slip.analysis.shear import SHEAR_RATE_DEFINITIONS, free_surface, shear_rate_exponent, wall_shear_rates
 
 Y = np.arange(0.5, 45.0)
 
@@ -65,3 +65,26 @@ def test_bad_input_rejected():
 def test_docstring_examples_run():
     result = doctest.testmod(module_under_test)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_wall_shear_rates_of_a_linear_profile_all_equal_its_slope():
+    d, slip, rate = 1e-3, 0.3, 40.0
+    y = Y * d
+    phi = _phi(30.0)
+    velocity = np.where(phi > 0, slip + rate * y, np.nan)  # empty slabs above the bed carry no velocity
+    rates = wall_shear_rates(y, velocity, phi, slip, d)
+    assert sorted(rates) == sorted([*SHEAR_RATE_DEFINITIONS, "depth average"])
+    for name, value in rates.items():
+        assert value == pytest.approx(rate, rel=1e-9), name
+
+
+def test_wall_shear_rates_tell_a_sheared_first_layer_apart():
+    # faster shear in the first layer than above: the bands that hold it see more of it
+    d, slip = 1e-3, 0.3
+    y = Y * d
+    phi = _phi(30.0)
+    velocity = np.where(phi > 0, slip + 40.0 * y + 0.02 * (y > d), np.nan)
+    rates = wall_shear_rates(y, velocity, phi, slip, d)
+    assert rates["layers 2-4"] == pytest.approx(40.0, rel=1e-9)
+    assert rates["layers 1-2"] == pytest.approx(40.0 + 0.02 / d, rel=1e-9)
+    assert 40.0 < rates["layers 1-4"] < rates["layers 1-2"]

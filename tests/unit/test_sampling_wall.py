@@ -7,7 +7,7 @@ import pytest
 
 from granular_slip.sampling.slabs import SlabGrid
 from granular_slip.sampling.synthetic import make_frame, shear_lattice
-from granular_slip.sampling.wall import WallSlip
+from granular_slip.sampling.wall import SHEAR_RATE_BAND, WallSlip, band_shear_rate
 
 N_ROWS, N_COLUMNS, SPACING, DENSITY, DT = 20, 4, 4e-4, 1000.0, 1e-4
 RADIUS = 1.5 * SPACING  # half-diagonal of the lattice diamonds
@@ -51,11 +51,12 @@ def test_wall_shear_rate_is_the_slope_in_the_band():
     wall = _wall().compute([_lattice(7.3, 0.41)])
     # Least squares through exactly linear slab velocities: rounding only.
     assert wall.shear_rate == pytest.approx(7.3, rel=1e-10)
-    # The default band reaches down into incomplete slabs next to the base, where the lattice's
-    # slab velocities are not on the line: the fit then differs, which shows the band is used.
-    default = WallSlip(SlabGrid(SPACING, (N_ROWS + 3) * SPACING), DENSITY).compute([_lattice(7.3, 0.41)])
-    assert default.band == (0.5, 3.5)
-    assert abs(default.shear_rate - 7.3) > 1e-3
+    # A band reaching down into the incomplete slabs next to the base, where the lattice's slab
+    # velocities are not on the line, gives another slope: the band is used.
+    low = _wall(band=(0.0, 3.0)).compute([_lattice(7.3, 0.41)])
+    assert abs(low.shear_rate - 7.3) > 1e-3
+    default = WallSlip(SlabGrid(SPACING, (N_ROWS + 3) * SPACING), DENSITY)
+    assert default.band == SHEAR_RATE_BAND == (1.0, 4.0)
 
 
 @pytest.mark.parametrize("mu_w_method", ["contacts", "stress"])
@@ -123,3 +124,34 @@ def test_errors():
         _wall().compute([dataclasses.replace(lattice, wall_points=np.array([[0.0, 1e-3]]))])
     with pytest.raises(ValueError, match="fewer than two slabs"):
         _wall(band=(30.0, 40.0)).compute([lattice])
+
+
+def test_band_shear_rate_is_the_slope_over_the_band():
+    y = (np.arange(10) + 0.5) * 1e-3
+    velocity = 0.2 + 40.0 * y
+    velocity[0] = 5.0  # outside the default band: ignored
+    velocity[6] = np.nan  # an empty slab: skipped
+    assert band_shear_rate(y, velocity, 1e-3) == pytest.approx(40.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("scale", [0.9, 0.999, 1.0, 1.001, 1.1])
+def test_default_band_takes_the_same_slabs_whatever_the_polydispersity(scale):
+    # Slabs one nominal diameter wide; the mass-weighted mean diameter sits a little above or below
+    # it. The default band's edges lie on slab faces, so it always fits the 2nd to 4th layers.
+    y = (np.arange(10) + 0.5) * 1e-3
+    velocity = np.array([0.0, 1.0, 3.0, 4.0, 9.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+    expected = np.polyfit(y[1:4], velocity[1:4], 1)[0]
+    assert band_shear_rate(y, velocity, scale * 1e-3) == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_band_edge_on_a_slab_centre_depends_on_the_diameter():
+    # Why the default is not (0.5, 3.5): a shift of d by 0.1 % takes or drops the first layer.
+    y = (np.arange(10) + 0.5) * 1e-3
+    velocity = np.array([0.0, 2.0, 3.0, 4.5, 9.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+    below, above = (band_shear_rate(y, velocity, d, (0.5, 3.5)) for d in (0.999e-3, 1.001e-3))
+    assert abs(below / above - 1) > 0.1
+
+
+def test_band_shear_rate_needs_two_slabs():
+    with pytest.raises(ValueError, match="fewer than two slabs"):
+        band_shear_rate(np.array([0.5e-3, 1.5e-3]), np.array([0.0, 1.0]), 1e-3)
