@@ -1,5 +1,5 @@
 """Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
-scaling.md, quick.md, shear_definitions.md.
+scaling.md, quick.md, shear_definitions.md, elliptic_factors.md.
 
     python paper/generate_variables.py
 
@@ -439,6 +439,28 @@ def quick_markdown():
             f"{percent(PRESETS['quick'].velocity_drift_bound)} (the paper's: {percent(PRESETS['paper'].velocity_drift_bound)}).\n")
 
 
+def elliptic_factors_markdown(table, factors):
+    """A and B per elliptic factor of the elongated pentagons (issue 4, item 3), from the fit table.
+
+    Parameters
+    ----------
+    table : dict
+        :func:`granular_slip.analysis.fit.fit_table` of the preset.
+    factors : iterable of float
+        The factors the preset runs (each listed, fitted or not).
+    """
+    lines = ["| elliptic factor | fitted runs | A | B |", "|---|---|---|---|"]
+    for factor in sorted(factors):
+        entry = table.get(f"elongated_ef{factor:g}")
+        if entry is None or entry["A"] is None:
+            count = 0 if entry is None else entry["n_points"]
+            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | |")
+        else:
+            lines.append(f"| {number(factor)} | {entry['n_points']} | {number(entry['A'])} {interval(entry['A_ci'])} "
+                         f"| {number(entry['B'])} {interval(entry['B_ci'])} |")
+    return "\n".join(lines) + "\n"
+
+
 def shear_definitions_markdown(rows, base_factor):
     """A and B of each shape's fitted runs under each definition of the wall shear rate
     (:func:`granular_slip.analysis.shear.wall_shear_rates`), from their committed profiles."""
@@ -484,6 +506,9 @@ def main():
     _write(paths.GENERATED / "fig1.md", fig1_markdown(has_hstop, strings))
     _write(paths.GENERATED / "presets.md", presets_markdown())
     _write(paths.GENERATED / "quick.md", quick_markdown())
+    factors = {c.particles.elliptic_factor for c in preset_configs(paths.preset()).values()
+               if c.particles.shape == "elongated"}
+    _write(paths.GENERATED / "elliptic_factors.md", elliptic_factors_markdown(fit_table(paths.DATA, paths.preset()), factors))
     _write(paths.GENERATED / "shear_definitions.md",
            shear_definitions_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())["elliptic_factor"]))
     _write(paths.GENERATED / "scaling.md", scaling_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())))

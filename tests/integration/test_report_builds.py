@@ -72,6 +72,10 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             ours = (f"| {shape} | layers 2-4 (ours) | slab centres in [1 d, 4 d] | {entry['n_points']} | "
                     f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | ")
             assert ours in (ROOT / "paper" / "_generated" / "shear_definitions.md").read_text()
+    base_factor = table["elongated"]["elliptic_factor"] if "elongated" in table else None
+    if base_factor is not None and table["elongated"]["A"] is not None:
+        assert (f"| {generate_variables.number(base_factor)} | {table['elongated']['n_points']} | "
+                f"{generate_variables.number(table['elongated']['A'])}") in pages["method"]
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
