@@ -74,8 +74,11 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             assert ours in (ROOT / "paper" / "_generated" / "shear_definitions.md").read_text()
     base_factor = table["elongated"]["elliptic_factor"] if "elongated" in table else None
     if base_factor is not None and table["elongated"]["A"] is not None:
-        assert (f"| {generate_variables.number(base_factor)} | {table['elongated']['n_points']} | "
-                f"{generate_variables.number(table['elongated']['A'])}") in pages["method"]
+        entry = table["elongated"]
+        row = (f"| {generate_variables.number(base_factor)} | {entry['n_points']} | "
+               f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} |")
+        assert row in (ROOT / "paper" / "_generated" / "elliptic_factors.md").read_text()
+        assert f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])}" in pages["method"]
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
