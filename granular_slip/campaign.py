@@ -229,12 +229,12 @@ def _number(text):
         return {"True": True, "False": False}.get(text, text)
 
 
-def write_rows(path, rows, columns=(*PARAMETER_COLUMNS, *RESULT_COLUMNS)):
-    """Write rows atomically, sorted by name (``columns``: those of runs.csv by default)."""
+def write_rows(path, rows, columns=(*PARAMETER_COLUMNS, *RESULT_COLUMNS), order="name"):
+    """Write rows atomically, sorted by the column ``order`` (``columns``: those of runs.csv by default)."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
-    for row in sorted(rows, key=lambda r: r["name"]):
+    for row in sorted(rows, key=lambda r: r[order]):
         writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
     with atomic_write(path) as temporary:
         Path(temporary).write_text(buffer.getvalue())

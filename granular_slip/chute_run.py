@@ -380,10 +380,11 @@ def _step_counts(config):
 
 
 def _window_frames(frames, tilt_time, config):
-    """The frames of the final averaging window (those of the samples), the flow starting at ``tilt_time``."""
+    """The frames of the final averaging window (those of the samples), the flow starting at ``tilt_time``
+    and ending at ``config.run.duration``."""
     dt, steps = config.dt(), _step_counts(config)
-    start = (steps["flow_steps"] - steps["window_steps"]) * dt
-    return [f for f in frames if f.time - tilt_time > start * (1 + 1e-12)
+    start, end = (steps["flow_steps"] - steps["window_steps"]) * dt, steps["flow_steps"] * dt
+    return [f for f in frames if start * (1 + 1e-12) < f.time - tilt_time <= end * (1 + 1e-12)
             and round((f.time - tilt_time) / dt) % steps["sample_every"] == 0]
 
 
@@ -450,6 +451,61 @@ def _summarize_again(config, run):
     write_run(path, config_toml=run.config_toml, run_id=run.run_id, provenance=record, frames=list(run.frames),
               series=series, profiles=profiles, wall=wall)
     return summary
+
+
+def window_summaries(config, path, window, ends):
+    """Summaries of the windows ``[end - window, end]`` of a complete run file, each as if the run
+    had ended there: whether its window averages have converged in time.
+
+    Each window is summarized by :func:`summarize` from the run's frames inside it and its series
+    up to ``end``; the window ending with the run is the run's own summary. The run must keep
+    frames over every window asked for (its ``averaging_window`` reaches back far enough).
+
+    Parameters
+    ----------
+    config : RunConfig
+        The run's configuration.
+    path : path
+        The complete run file.
+    window : float
+        Duration of each window [s], > 0.
+    ends : sequence of float
+        Flow times the windows end at [s], each in ``[first frame + window, run.duration]``.
+
+    Returns
+    -------
+    list of dict
+        One summary per end, in order (without the profiles), each with ``window_end`` [s].
+
+    Raises
+    ------
+    ValueError
+        Not a complete run of ``config``, or a window outside the run's frames.
+    """
+    run = load_run(path)
+    if not _completes(run, config):
+        raise ValueError(f"{path}: not a complete run of run_id {config.run_id()}")
+    tilt_time = run.frames[0].time
+    frames_from = config.run.duration - config.run.averaging_window
+    if not window > 0:
+        raise ValueError(f"window must be > 0 [s], got {window!r}")
+    series_all = {name: np.asarray(values) for name, values in run.series.items()}
+    provenance = run.provenance
+    cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
+    summaries = []
+    for end in ends:
+        if not frames_from + window - 1e-9 <= end <= config.run.duration + 1e-9:
+            raise ValueError(f"ends: {end!r} s must lie in [{frames_from + window:g}, {config.run.duration:g}] s "
+                             f"(windows of {window:g} s inside the frames, which start at {frames_from:g} s)")
+        settings = RunConfig.from_dict({**config.to_dict(), "run": {**config.to_dict()["run"], "duration": end,
+                                                                    "averaging_window": window}})
+        kept = series_all["time"] <= end * (1 + 1e-12)
+        series = {name: values[kept] for name, values in series_all.items()}
+        summary = summarize(settings, series, _window_frames(run.frames, tilt_time, settings),
+                            provenance["bed_height_m"], bool(provenance["settled_at_rest"]), provenance["wall_time_s"], cost)
+        summary.pop("_profiles")
+        summaries.append({"window_end": float(end), **summary})
+    return summaries
 
 
 def run_chute(config, path, *, resume=False, progress=None):

@@ -1,9 +1,10 @@
-"""The command line: ``granular-slip run | summary | vtk | profiles | campaign | fit | hstop``.
+"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | fit | hstop``.
 
 ::
 
     granular-slip run CONFIG.toml -o RUN.h5 [--preset fast|default|accurate] [--resume] [--progress | --no-progress]
     granular-slip summary RUN.h5 [--json]
+    granular-slip windows RUN.h5 [--window SECONDS] [--every SECONDS] [-o WINDOWS.csv]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
     granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...]
@@ -147,6 +148,39 @@ def _summary(args):
         print(format_report(report))
 
 
+#: Columns of ``windows``: the window's end [s], then summary values (units: chute_run.WALL_UNITS).
+WINDOW_COLUMNS = ("window_end", "mean_velocity", "velocity_drift", "steady", "v_slip", "gamma_dot_wall",
+                  "slip_number", "mu_w", "inertial_number_wall", "flow_rate")
+
+
+def _windows(args):
+    from granular_slip.campaign import write_rows
+    from granular_slip.chute_run import window_summaries
+    from granular_slip.config import RunConfig
+
+    run = load_run(args.run)
+    if run.wall is None:
+        raise _incomplete(run)
+    config = RunConfig.from_toml(run.config_toml)
+    if not (args.window > 0 and args.every > 0):
+        raise CommandError(f"--window and --every must be > 0 [s], got {args.window!r} and {args.every!r}", 2)
+    first = config.run.duration - config.run.averaging_window + args.window
+    count = int((config.run.duration - first) / args.every + 1e-9) + 1
+    if first > config.run.duration + 1e-9:
+        raise CommandError(f"--window {args.window:g} s is longer than the run's frames "
+                           f"(its averaging_window, {config.run.averaging_window:g} s)", 2)
+    ends = [config.run.duration - k * args.every for k in reversed(range(count))]
+    rows = [{key: summary[key] for key in WINDOW_COLUMNS}
+            for summary in window_summaries(config, args.run, args.window, ends)]
+    if args.output:
+        write_rows(_output_file(args.output), rows, WINDOW_COLUMNS, order="window_end")
+        print(f"wrote {args.output}")
+    print(" ".join(f"{column:>14s}" for column in WINDOW_COLUMNS))
+    for row in rows:
+        print(" ".join(f"{row[column]!s:>14s}" if isinstance(row[column], bool) else f"{row[column]:14.6g}"
+                       for column in WINDOW_COLUMNS))
+
+
 def _vtk(args):
     run = load_run(args.run)
     for path in export_run(run, args.output, png=args.png):
@@ -223,6 +257,14 @@ def build_parser():
     summary.add_argument("--json", action="store_true",
                          help="print one JSON object (also for an incomplete run, with its status)")
     summary.set_defaults(handler=_summary)
+
+    windows = commands.add_parser("windows", help="summarize windows ending every few seconds of a complete run: "
+                                                  "have its window averages converged in time?")
+    windows.add_argument("run", metavar="RUN.h5")
+    windows.add_argument("--window", type=float, default=3.0, help="window duration [s] (default 3)")
+    windows.add_argument("--every", type=float, default=1.0, help="time between window ends [s] (default 1)")
+    windows.add_argument("-o", "--output", metavar="WINDOWS.csv", help="also write the table as CSV (atomically)")
+    windows.set_defaults(handler=_windows)
 
     vtk = commands.add_parser("vtk", help="export the snapshots as VTK (.vtu + .pvd) for ParaView")
     vtk.add_argument("run", metavar="RUN.h5")

@@ -1,13 +1,15 @@
 """A complete run file is summarized again without running (the campaign records a run whose row was lost);
-mu_w is the window's base traction ratio of every step."""
+mu_w is the window's base traction ratio of every step; earlier windows of the file are summarized
+as if the run had ended there (``granular-slip windows``)."""
 import math
 
 import numpy as np
 import pytest
 from _chute_configs import SMALL, write_config
 
-from granular_slip.campaign import RESULT_COLUMNS
-from granular_slip.chute_run import run_chute, summarize_run_file
+from granular_slip.campaign import RESULT_COLUMNS, read_rows
+from granular_slip.chute_run import run_chute, summarize_run_file, window_summaries
+from granular_slip.cli import main
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
 
@@ -61,3 +63,40 @@ def test_a_file_of_another_run_is_refused(finished, tmp_path):
     other = load_config(write_config(tmp_path, base={"friction": 0.9}))
     with pytest.raises(ValueError, match="not a complete run of run_id"):
         summarize_run_file(other, path)
+
+
+def test_the_window_ending_with_the_run_is_its_summary(finished):
+    config, path, summary = finished
+    (last,) = window_summaries(config, path, config.run.averaging_window, [config.run.duration])
+    for key in RESULT_COLUMNS:
+        assert last[key] == summary[key] or (math.isnan(last[key]) and math.isnan(summary[key])), key
+
+
+def test_earlier_windows_average_their_own_samples(finished):
+    config, path, _ = finished
+    run = load_run(path)
+    time, velocity = np.asarray(run.series["time"]), np.asarray(run.series["mean_velocity"])
+    ends = [0.04, 0.05, 0.06]
+    for end, window in zip(ends, window_summaries(config, path, 0.01, ends)):
+        inside = (time >= end - 0.01 - 1e-9) & (time <= end + 1e-9)
+        assert window["window_end"] == end
+        assert window["mean_velocity"] == pytest.approx(float(np.mean(velocity[inside])), rel=1e-12)
+
+
+def test_windows_outside_the_frames_are_refused(finished):
+    config, path, _ = finished
+    with pytest.raises(ValueError, match="must lie in"):
+        window_summaries(config, path, 0.01, [0.035])  # frames start at 0.03 s: the window would reach before
+    with pytest.raises(ValueError, match="must lie in"):
+        window_summaries(config, path, 0.01, [0.07])
+
+
+def test_windows_command_writes_the_table(finished, tmp_path):
+    config, path, summary = finished
+    output = tmp_path / "windows.csv"
+    assert main(["windows", str(path), "--window", "0.01", "--every", "0.01", "-o", str(output)]) == 0
+    rows = read_rows(output)
+    assert [row["window_end"] for row in rows] == pytest.approx([0.04, 0.05, 0.06])
+    (last,) = window_summaries(config, path, 0.01, [0.06])
+    assert rows[-1]["slip_number"] == last["slip_number"]
+    assert main(["windows", str(path), "--window", "0.05"]) == 2  # longer than the frames
