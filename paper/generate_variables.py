@@ -26,7 +26,7 @@ from granular_slip.analysis.fit import (CONFIDENCE, LETTER_SLIP_LAWS, LETTER_TOL
                                         exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
                                         wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
-                                          MAX_BISECTIONS, RESOLUTION, fit_hstop, read_hstop)
+                                          MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, fit_hstop, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -183,7 +183,7 @@ def _hstop_variables():
     out = {"hstop_low": number(LOW), "hstop_high": number(HIGH), "hstop_resolution": number(RESOLUTION),
            "hstop_max_bisections": str(MAX_BISECTIONS), "hstop_mu_pw": number(base.base.friction),
            "hstop_density": number(base.particles.density), "hstop_length": number(base.chute.length),
-           "hstop_observe": number(base.run.duration), "hstop_window": number(base.run.averaging_window),
+           "hstop_observe": number(base.run.duration), "hstop_window": number(VERDICT_WINDOW),
            "hstop_n_angles": str(len(points)), "hstop_n_runs": str(sum(len(p.trials) for p in points)),
            "hstop_n_bracketed": str(sum(p.bracketed for p in points))}
     bracketed = [p for p in points if p.bracketed]

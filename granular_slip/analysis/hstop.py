@@ -21,7 +21,8 @@ A trial. The bed is built and deposited as in every chute run
 then gravity tilted to theta), with the letter's parameters of Fig. 1 by
 default (:data:`HSTOP_BASE`: elongated pentagons, mu_pw = 0.8,
 rho_p = 1000 kg/m^3). After ``run.duration`` seconds of flow (the observation
-time) the bed *flows* when, over the final ``run.averaging_window``:
+time) the bed *flows* when, over the final :data:`VERDICT_WINDOW` (1 s, half
+the observation):
 
 * its mass-averaged velocity <v_x> exceeds ``0.01 sqrt(g d)``, the threshold
   of ``flowing`` in :mod:`granular_slip.analysis.steady`; and
@@ -68,11 +69,17 @@ LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 32.0, 2.0, 5
 FLOW_VELOCITY = 0.01
 #: ... and its relative velocity loss over the window, -a T / <v_x>, is below this.
 DECELERATION = VELOCITY_DRIFT
+#: Final part of a trial's velocity series the verdict judges [s]. Half a second judged a bed that
+#: sped up from 0.14 to 0.18 m/s over its observation (29 deg, H = 12.75 d) stopped, for a dip of
+#: its last 0.3 s; over 1 s a fluctuation of a flowing bed no longer reads as a stop, while a bed
+#: on its way to rest (its velocity halves within a second) still does.
+VERDICT_WINDOW = 1.0
 #: Probability of the intervals of the h_stop fit.
 CONFIDENCE = 0.95
 #: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
 #: in the paper campaign's 20 d cell with its ``fast`` solver preset; 2 s of observation after the
-#: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, data/README.md).
+#: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, data/README.md). Its averaging
+#: window only sets the frames a trial keeps; the verdict reads the series (VERDICT_WINDOW).
 HSTOP_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5, "density": 1000.0},
     "base": {"friction": 0.8},
@@ -312,8 +319,7 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
         run.execute(progress=progress)
         series = {name: np.asarray(values) for name, values in run.series.items()}
     scale = math.sqrt(config.chute.gravity * config.particles.diameter)
-    return flow_verdict(series["time"], series["mean_velocity"], window=config.run.averaging_window,
-                        velocity_scale=scale)
+    return flow_verdict(series["time"], series["mean_velocity"], window=VERDICT_WINDOW, velocity_scale=scale)
 
 
 def _measure_angle(angle_deg, base_toml, run_dir, protocol):

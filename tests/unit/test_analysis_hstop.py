@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import hstop as module_under_test
-from granular_slip.analysis.hstop import (HSTOP_BASE, Bisection, Trial, fit_hstop, flow_verdict, hstop_height,
-                                          hstop_law, make_hstop_config, measure_hstop, read_hstop, write_hstop)
+from granular_slip.analysis.hstop import (HSTOP_BASE, VERDICT_WINDOW, Bisection, Trial, fit_hstop, flow_verdict,
+                                          hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
+                                          write_hstop)
 from granular_slip.config import RunConfig
 
 THETA1, THETA2, LENGTH = 21.0, 33.0, 6.0
@@ -144,3 +145,14 @@ def test_fit_rejects_bad_input(angles, heights, message):
 def test_docstring_examples_run():
     result = doctest.testmod(module_under_test)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_a_dip_at_the_end_of_a_starting_flow_is_no_stop():
+    # a bed speeding up from 0.14 to 0.18 m/s over 2 s whose last 0.3 s dip by 11 %: over half a
+    # second the dip reads as a stop, over the verdict's window (1 s) the flow reads as flowing
+    t = np.linspace(0.0, 2.0, 201)
+    v = 0.14 + 0.02 * t - 0.025 * np.clip(t - 1.7, 0.0, None) / 0.3
+    assert not flow_verdict(t, v, window=0.5, velocity_scale=0.1)[0]
+    assert flow_verdict(t, v, window=VERDICT_WINDOW, velocity_scale=0.1)[0]
+    # a bed on its way to rest still stops
+    assert not flow_verdict(t, 0.1 * np.exp(-t / 0.5), window=VERDICT_WINDOW, velocity_scale=0.1)[0]
