@@ -33,6 +33,11 @@ class SimulationError(RuntimeError):
     """The state became invalid (NaN, runaway velocity): names the step and bodies."""
 
 
+class RunawayVelocity(SimulationError):
+    """A body would move more than the allowed fraction of d_min in one step: the flow outran the
+    time step (the state is finite)."""
+
+
 @dataclass
 class StepStatistics:
     """Per-step solver statistics of a run, one entry per step (NumPy arrays)."""
@@ -250,9 +255,10 @@ class Simulation:
         bad = ~np.isfinite(step_length) | ~np.isfinite(velocities[:, 2]) | (step_length > limit)
         if np.any(bad):
             ids = np.flatnonzero(bad)
-            kind = "non-finite state" if not np.all(np.isfinite(velocities[ids])) else "runaway velocity"
+            finite = bool(np.all(np.isfinite(velocities[ids])))
+            kind = "runaway velocity" if finite else "non-finite state"
             shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
-            raise SimulationError(
+            raise (RunawayVelocity if finite else SimulationError)(
                 f"{kind} at step {step} (t = {step * self.dt:.6g} s) for bodies {shown}: "
                 f"moved more than {self.max_displacement} d_min in one step or became NaN")
 

@@ -31,7 +31,11 @@ the observation):
   of a steady run. A bed that accelerates (a > 0) flows.
 
 So a bed flows when it moves and is either steady or speeding up, and is
-stopped when it is at rest or on its way to rest. Two caveats, stated in the
+stopped when it is at rest or on its way to rest. A trial whose bed outruns the
+time step (a surface grain would move more than a quarter of the smallest
+diameter in one step, :class:`~granular_slip.simulation.RunawayVelocity`)
+flows: only a fast, accelerating bed does that, as the steepest angles'
+thickest beds do within the observation. Two caveats, stated in the
 report: a bed that decelerates by less than 5 % per window is counted as
 flowing, and the bed starts from rest, so the threshold found is that of a
 deposited bed set in motion by the tilt (Pouliquen's h_stop is measured on a
@@ -62,6 +66,7 @@ from granular_slip.chute_run import ChuteRun, complete_run
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
 from granular_slip.presets import SOLVER_PRESETS
+from granular_slip.simulation import RunawayVelocity
 
 #: Start bracket of the bisection on H / d, the bracket width and midpoint count that stop it.
 LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 32.0, 2.0, 5
@@ -307,7 +312,9 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
     Returns
     -------
     (bool, float)
-        The verdict of :func:`flow_verdict` and <v_x> [m/s].
+        The verdict of :func:`flow_verdict` and <v_x> [m/s]; a trial that stops on a runaway
+        velocity (:class:`~granular_slip.simulation.RunawayVelocity`) flows, with <v_x> over the
+        last :data:`VERDICT_WINDOW` before it stopped.
     """
     config = make_hstop_config(angle_deg, height_over_d, base_config)
     path = Path(run_dir) / f"{run_name(config)}.h5"
@@ -316,7 +323,11 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
         series = done.series
     else:
         run = ChuteRun(config, path, resume=True)
-        run.execute(progress=progress)
+        try:
+            run.execute(progress=progress)
+        except RunawayVelocity:  # the bed sped up until a grain outran the time step: it flows
+            time, velocity = np.asarray(run.series["time"]), np.asarray(run.series["mean_velocity"])
+            return True, float(np.mean(velocity[time >= time[-1] - VERDICT_WINDOW])) if time.size else math.nan
         series = {name: np.asarray(values) for name, values in run.series.items()}
     scale = math.sqrt(config.chute.gravity * config.particles.diameter)
     return flow_verdict(series["time"], series["mean_velocity"], window=VERDICT_WINDOW, velocity_scale=scale)

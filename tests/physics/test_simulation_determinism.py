@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from granular_slip import Simulation, SimulationError, SolverSettings
+from granular_slip.simulation import RunawayVelocity
 from tests.conftest import deposit_scene
 
 
@@ -43,15 +44,16 @@ def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
     scene = deposit_scene(n_columns=6, n_rows=2)
     sim = Simulation(scene, dt=1e-4)
     sim._state[3, 0] = 1e4  # body 3 would cross many diameters in one step
-    with pytest.raises(SimulationError, match=r"runaway velocity at step 1 .* bodies 3\b"):
+    with pytest.raises(RunawayVelocity, match=r"runaway velocity at step 1 .* bodies 3\b"):
         sim.step()
 
 
 def test_nan_stops_the_run():
     sim = Simulation(deposit_scene(n_columns=6, n_rows=2), dt=1e-4)
     sim._state[5, 2] = np.nan
-    with pytest.raises(SimulationError, match=r"non-finite state at step 1 .* bodies 5\b"):
+    with pytest.raises(SimulationError, match=r"non-finite state at step 1 .* bodies 5\b") as raised:
         sim.step()
+    assert not isinstance(raised.value, RunawayVelocity)
 
 
 @pytest.mark.parametrize("dt", [2e-3, 1e-7])

@@ -10,6 +10,7 @@ from granular_slip.analysis.hstop import (HSTOP_BASE, VERDICT_WINDOW, Bisection,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
                                           write_hstop)
 from granular_slip.config import RunConfig
+from granular_slip.simulation import RunawayVelocity, SimulationError
 
 THETA1, THETA2, LENGTH = 21.0, 33.0, 6.0
 
@@ -156,3 +157,32 @@ def test_a_dip_at_the_end_of_a_starting_flow_is_no_stop():
     assert flow_verdict(t, v, window=VERDICT_WINDOW, velocity_scale=0.1)[0]
     # a bed on its way to rest still stops
     assert not flow_verdict(t, 0.1 * np.exp(-t / 0.5), window=VERDICT_WINDOW, velocity_scale=0.1)[0]
+
+
+def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
+    class RunningAway:
+        """Stands in for ChuteRun: the bed speeds up, then a grain outruns the time step."""
+
+        def __init__(self, config, path, resume):
+            self.series = {"time": np.linspace(0.01, 1.5, 150), "mean_velocity": np.linspace(0.1, 1.6, 150)}
+
+        def execute(self, progress):
+            raise RunawayVelocity("runaway velocity at step 9 (t = 1.5 s) for bodies 7: moved more than 0.25 d_min")
+
+    monkeypatch.setattr(module_under_test, "ChuteRun", RunningAway)
+    flows, velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path)
+    last = RunningAway(None, None, None).series
+    assert flows and velocity == pytest.approx(np.mean(last["mean_velocity"][last["time"] >= 1.5 - VERDICT_WINDOW]))
+
+
+def test_a_trial_whose_state_breaks_is_not_judged(monkeypatch, tmp_path):
+    class Broken:
+        def __init__(self, config, path, resume):
+            self.series = {"time": np.zeros(0), "mean_velocity": np.zeros(0)}
+
+        def execute(self, progress):
+            raise SimulationError("non-finite state at step 3")
+
+    monkeypatch.setattr(module_under_test, "ChuteRun", Broken)
+    with pytest.raises(SimulationError, match="non-finite"):
+        module_under_test.run_hstop_point(30.0, 10.0, run_dir=tmp_path)
