@@ -77,7 +77,12 @@ class Simulation:
         largest vertex speed, so no approaching pair is missed.
     max_displacement : float
         A body moving more than this fraction of the smallest diameter in one
-        step stops the run (runaway velocity), in (0, 1].
+        step stops the run (runaway velocity), in (0, 1]; default 0.5. The
+        alert distance follows the fastest vertex, so a fast grain's contacts
+        are still found: the guard is there to stop an instability, which
+        grows without bound and crosses 0.5 as surely as a smaller bound. At
+        0.25 one saltating surface grain (2.25 m/s at d = 1 mm, dt sqrt(g/d)
+        = 0.01) stopped chute flows whose mean velocity had levelled off.
 
     Attributes
     ----------
@@ -93,7 +98,7 @@ class Simulation:
         Cumulative wall seconds spent in 'detection' and 'solver'.
     """
 
-    def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.25):
+    def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5):
         self.dt = check_range("dt", dt, low=0.0, low_open=True)
         self.theta = check_range("theta", theta, low=0.5, high=1.0)
         self.settings = solver if solver is not None else SolverSettings()

@@ -48,6 +48,20 @@ def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
         sim.step()
 
 
+@pytest.mark.parametrize("fraction, stops", [(0.4, False), (0.6, True)])
+def test_the_guard_lets_a_fast_grain_fly_up_to_half_the_smallest_diameter_per_step(fraction, stops):
+    scene = deposit_scene(n_columns=6, n_rows=2)
+    sim = Simulation(scene, dt=1e-4)
+    top = int(np.argmax(sim.positions[:, 1]))  # flies up, away from its neighbours
+    sim._state[top, 1] = fraction * float(np.min(sim.scene.diameters)) / sim.dt
+    if stops:
+        with pytest.raises(RunawayVelocity, match=rf"bodies {top}\b"):
+            sim.step()
+    else:
+        sim.step()
+        assert sim.velocities[top, 1] > 0.35 * float(np.min(sim.scene.diameters)) / sim.dt
+
+
 def test_nan_stops_the_run():
     sim = Simulation(deposit_scene(n_columns=6, n_rows=2), dt=1e-4)
     sim._state[5, 2] = np.nan
