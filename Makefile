@@ -45,7 +45,7 @@ campaign-quick: $(BUILT)
 	$(VENV)/bin/granular-slip fit --preset quick -o data/processed/quick/slip_law.json
 
 hstop: $(BUILT)
-	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 --jobs 2
+	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2
 
 clean:
 	rm -rf build $(VENV)
