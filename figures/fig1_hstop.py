@@ -63,7 +63,8 @@ def _draw_fit(axis, bracketed):
     except ValueError as exc:
         return f"no fit: {exc}"
     lo = max(fit.theta1_deg + 1e-3, min(p.angle_deg for p in bracketed) - 1.0)
-    theta = np.linspace(lo, fit.theta2_deg, 200)
+    hi = min(fit.theta2_deg, max(p.angle_deg for p in bracketed) + 1.0)  # the law where it was measured
+    theta = np.linspace(lo, hi, 200)
     axis.plot(theta, hstop_height(theta, fit.theta1_deg, fit.theta2_deg, fit.length), "-", color="C0",
               label=rf"fit: $\theta_1$={fit.theta1_deg:.1f}°, $\theta_2$={fit.theta2_deg:.1f}°, L={fit.length:.2g}")
     return (rf"fit, 95 % intervals: θ1 [{fit.theta1_ci[0]:.1f}, {fit.theta1_ci[1]:.1f}]°, "
