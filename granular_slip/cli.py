@@ -165,10 +165,10 @@ def _windows(args):
     if not (args.window > 0 and args.every > 0):
         raise CommandError(f"--window and --every must be > 0 [s], got {args.window!r} and {args.every!r}", 2)
     first = config.run.duration - config.run.averaging_window + args.window
-    count = int((config.run.duration - first) / args.every + 1e-9) + 1
     if first > config.run.duration + 1e-9:
         raise CommandError(f"--window {args.window:g} s is longer than the run's frames "
                            f"(its averaging_window, {config.run.averaging_window:g} s)", 2)
+    count = int((config.run.duration - first) / args.every + 1e-9) + 1
     ends = [config.run.duration - k * args.every for k in reversed(range(count))]
     rows = [{key: summary[key] for key in WINDOW_COLUMNS}
             for summary in window_summaries(config, args.run, args.window, ends)]
