@@ -411,11 +411,7 @@ def summarize_run_file(config, path):
     RunFileError
         If the file is missing or unreadable; ValueError if it is not a complete run of ``config``.
     """
-    run = load_run(path)
-    if not _completes(run, config):
-        raise ValueError(f"{path}: not a complete run of run_id {config.run_id()} "
-                         f"(run_id {run.run_id}, status {run.provenance.get('status')!r})")
-    return _summarize_again(config, run)
+    return _summarize_again(config, _load_complete(path, config))
 
 
 def complete_run(path, config):
@@ -437,14 +433,30 @@ def _completes(run, config):
     return run.run_id == config.run_id() and run.provenance.get("status") == "complete"
 
 
+def _load_complete(path, config):
+    """The complete run file of ``config`` at ``path``; RunFileError or ValueError otherwise."""
+    run = load_run(path)
+    if not _completes(run, config):
+        raise ValueError(f"{path}: not a complete run of run_id {config.run_id()} "
+                         f"(run_id {run.run_id}, status {run.provenance.get('status')!r})")
+    return run
+
+
+def _summarize_loaded(config, run, series, window):
+    """:func:`summarize` of a loaded run's ``series`` and ``window`` frames, with its recorded
+    bed height, deposit verdict and cost."""
+    provenance = run.provenance
+    cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
+    return summarize(config, series, window, provenance["bed_height_m"], bool(provenance["settled_at_rest"]),
+                     provenance["wall_time_s"], cost)
+
+
 def _summarize_again(config, run):
     """:func:`summarize_run_file` of a loaded complete run."""
     path, provenance = run.path, run.provenance
     window = _window_frames(run.frames, run.frames[0].time, config)
-    cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
-    summary = summarize(config, {name: np.asarray(values) for name, values in run.series.items()}, window,
-                        provenance["bed_height_m"], bool(provenance["settled_at_rest"]), provenance["wall_time_s"],
-                        cost)
+    summary = _summarize_loaded(config, run, {name: np.asarray(values) for name, values in run.series.items()},
+                                window)
     profiles, wall = results_tables(summary, window, config)
     record = {**provenance, "summarized_by": collect_provenance(seed=config.run.seed, wall_time_s=0.0)["git_commit"]}
     series = {name: (np.asarray(values), run.units[f"series/{name}"]) for name, values in run.series.items()}
@@ -482,27 +494,21 @@ def window_summaries(config, path, window, ends):
     ValueError
         Not a complete run of ``config``, or a window outside the run's frames.
     """
-    run = load_run(path)
-    if not _completes(run, config):
-        raise ValueError(f"{path}: not a complete run of run_id {config.run_id()}")
-    tilt_time = run.frames[0].time
-    frames_from = config.run.duration - config.run.averaging_window
     if not window > 0:
         raise ValueError(f"window must be > 0 [s], got {window!r}")
+    run = _load_complete(path, config)
+    frames_from = config.run.duration - config.run.averaging_window
     series_all = {name: np.asarray(values) for name, values in run.series.items()}
-    provenance = run.provenance
-    cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
+    data = config.to_dict()
     summaries = []
     for end in ends:
         if not frames_from + window - 1e-9 <= end <= config.run.duration + 1e-9:
             raise ValueError(f"ends: {end!r} s must lie in [{frames_from + window:g}, {config.run.duration:g}] s "
                              f"(windows of {window:g} s inside the frames, which start at {frames_from:g} s)")
-        settings = RunConfig.from_dict({**config.to_dict(), "run": {**config.to_dict()["run"], "duration": end,
-                                                                    "averaging_window": window}})
+        settings = RunConfig.from_dict({**data, "run": {**data["run"], "duration": end, "averaging_window": window}})
         kept = series_all["time"] <= end * (1 + 1e-12)
-        series = {name: values[kept] for name, values in series_all.items()}
-        summary = summarize(settings, series, _window_frames(run.frames, tilt_time, settings),
-                            provenance["bed_height_m"], bool(provenance["settled_at_rest"]), provenance["wall_time_s"], cost)
+        summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()},
+                                    _window_frames(run.frames, run.frames[0].time, settings))
         summary.pop("_profiles")
         summaries.append({"window_end": float(end), **summary})
     return summaries
