@@ -164,11 +164,9 @@ def _windows(args):
     config = RunConfig.from_toml(run.config_toml)
     if not (args.window > 0 and args.every > 0):
         raise CommandError(f"--window and --every must be > 0 [s], got {args.window!r} and {args.every!r}", 2)
-    first = config.run.duration - config.run.averaging_window + args.window
-    if first > config.run.duration + 1e-9:
-        raise CommandError(f"--window {args.window:g} s is longer than the run's frames "
-                           f"(its averaging_window, {config.run.averaging_window:g} s)", 2)
-    count = int((config.run.duration - first) / args.every + 1e-9) + 1
+    # ends every --every seconds back from the run's end, as far as the frames allow
+    # (window_summaries refuses a window longer than the frames)
+    count = max(1, int((config.run.averaging_window - args.window) / args.every + 1e-9) + 1)
     ends = [config.run.duration - k * args.every for k in reversed(range(count))]
     rows = [{key: summary[key] for key in WINDOW_COLUMNS}
             for summary in window_summaries(config, args.run, args.window, ends)]
