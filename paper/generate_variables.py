@@ -508,10 +508,10 @@ def main():
     _write(paths.GENERATED / "quick.md", quick_markdown())
     factors = {c.particles.elliptic_factor for c in preset_configs(paths.preset()).values()
                if c.particles.shape == "elongated"}
-    _write(paths.GENERATED / "elliptic_factors.md", elliptic_factors_markdown(fit_table(paths.DATA, paths.preset()), factors))
-    _write(paths.GENERATED / "shear_definitions.md",
-           shear_definitions_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())["elliptic_factor"]))
-    _write(paths.GENERATED / "scaling.md", scaling_markdown(read_rows(paths.runs_csv()), base_columns(paths.preset())))
+    _write(paths.GENERATED / "elliptic_factors.md", elliptic_factors_markdown(raw["fits"], factors))
+    rows, base = read_rows(paths.runs_csv()), base_columns(paths.preset())
+    _write(paths.GENERATED / "shear_definitions.md", shear_definitions_markdown(rows, base["elliptic_factor"]))
+    _write(paths.GENERATED / "scaling.md", scaling_markdown(rows, base))
     return 0
 
 
