@@ -32,8 +32,8 @@ the observation):
 
 So a bed flows when it moves and is either steady or speeding up, and is
 stopped when it is at rest or on its way to rest. A trial whose bed outruns the
-time step (a surface grain would move more than a quarter of the smallest
-diameter in one step, :class:`~granular_slip.simulation.RunawayVelocity`)
+time step (a surface grain would move more than the engine's guard allows in
+one step, :class:`~granular_slip.simulation.RunawayVelocity`)
 flows: only a fast, accelerating bed does that, as the steepest angles'
 thickest beds do within the observation. Two caveats, stated in the
 report: a bed that decelerates by less than 5 % per window is counted as
