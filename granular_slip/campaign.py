@@ -7,6 +7,10 @@ TOML files to ``data/configs/<preset>/`` and run resumably:
   ``data/processed/<preset>/runs.csv`` is skipped;
 * a run's ``steady`` column is the verdict of :func:`granular_slip.analysis.steady.is_steady`
   under the preset's ``velocity_drift_bound`` (5 % unless the preset says otherwise);
+* a run that flows but is not steady is lengthened by one averaging window at a time, up to
+  the preset's ``max_extensions``, until it is (the letter averages once the flow is steady);
+  the row's ``duration`` is the flow time simulated, and a row left unsteady with extensions
+  to spare (a campaign stopped in between, or a preset that now allows more) is pending;
 * a crashed or interrupted run restarts from its checkpoint
   (``data/runs/<preset>/<name>.h5.checkpoint``);
 * a run whose simulation fails (:class:`~granular_slip.SimulationError`: a
@@ -37,7 +41,9 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, run_chute
+from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, checkpoint_path, run_chute
+from granular_slip.io.checkpoint import load_checkpoint
+from granular_slip.io.runfile import RunFileError, load_run
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
@@ -48,20 +54,22 @@ PARAMETER_COLUMNS = ("name", "run_id", "shape", "elliptic_factor", "mu_pw", "mu_
                      "length", "gravity", "density", "dt_scaled", "tolerance", "seed")
 #: Columns of failures.csv: a run whose simulation failed (SimulationError), skipped by later calls.
 FAILURE_COLUMNS = ("name", "run_id", "reason")
-RESULT_COLUMNS = ("n_bodies", "bed_height_over_d", *sorted(set(WALL_UNITS) - {"mu_pw"}), "settled_at_rest",
+RESULT_COLUMNS = ("duration", "n_bodies", "bed_height_over_d", *sorted(set(WALL_UNITS) - {"mu_pw"}), "settled_at_rest",
                   "steps", "unconverged_steps", "iterations_mean", "wall_seconds",
                   "wall_seconds_per_simulated_second")
 
 
 @dataclass(frozen=True)
 class Preset:
-    """A campaign: its base parameters, the list of variations and the velocity-drift bound
-    its runs are judged steady by (dimensionless, see :mod:`granular_slip.analysis.steady`)."""
+    """A campaign: its base parameters, the list of variations, the velocity-drift bound
+    its runs are judged steady by (dimensionless, see :mod:`granular_slip.analysis.steady`) and
+    how many averaging windows a flowing run that is not steady may be lengthened by."""
 
     description: str
     base: dict
     variations: tuple
     velocity_drift_bound: float = VELOCITY_DRIFT
+    max_extensions: int = 0
 
 
 #: Base configuration of the letter's campaign (every variation changes some of it).
@@ -115,10 +123,14 @@ def _quick_variations():
 
 
 PRESETS = {
+    # Lengthening: over the first 16 runs, the 3 s windows ending at 8-9.5 s drift by +4.0 % on
+    # average (rms 5.5 %), and 2 runs ended above the 5 % bound (5.4 %, 6.0 %); a run not steady
+    # at 10 s goes on for up to two more windows (16 s, the time constant of the transient being ~2 s).
     "paper": Preset(
         description="the letter's simulations: mu_pw, H, theta, g, rho_p and shape variations",
         base=PAPER_BASE,
         variations=_paper_variations(),
+        max_extensions=2,
     ),
     # The quick cell's 153 grains fluctuate: over 3 s windows on the plateaus of its flows
     # (6-14 s of flow, 24 windows of elongated mu_pw 0.65, 0.7, 0.8 and regular 0.65) the velocity
@@ -203,9 +215,14 @@ def processed_row(name, config, summary, *, velocity_drift_bound=VELOCITY_DRIFT)
            "dt_scaled": config.dt() * math.sqrt(c.gravity / p.diameter), "tolerance": config.solver.tolerance,
            "seed": config.run.seed}
     row.update({column: summary[column] for column in RESULT_COLUMNS})
-    row["steady"] = is_steady(summary["velocity_drift"], summary["energy_drift"], summary["momentum_balance_error"],
-                              summary["flowing"], velocity_drift_bound=velocity_drift_bound)
+    row["steady"] = _steady(summary, velocity_drift_bound)
     return row
+
+
+def _steady(summary, velocity_drift_bound):
+    """:func:`~granular_slip.analysis.steady.is_steady` of a run summary under ``velocity_drift_bound``."""
+    return is_steady(summary["velocity_drift"], summary["energy_drift"], summary["momentum_balance_error"],
+                     summary["flowing"], velocity_drift_bound=velocity_drift_bound)
 
 
 #: Columns read as text even when they look like numbers (a run_id of hex digits may be all digits).
@@ -265,24 +282,66 @@ def _exclusive(path, *, wait):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def _listed(out_dir):
-    """(name, run_id) of every run with a row in runs.csv or failures.csv of ``out_dir``."""
-    return {(row["name"], row["run_id"]) for table in ("runs.csv", "failures.csv")
-            for row in read_rows(Path(out_dir) / table)}
+def _recorded(out_dir, name, config, max_extensions):
+    """Whether the campaign is done with run ``name`` of ``config``: it is in failures.csv of
+    ``out_dir``, or its row in runs.csv is final (steady, at rest, or lengthened
+    ``max_extensions`` averaging windows)."""
+    out_dir, run_id = Path(out_dir), config.run_id()
+    if any(row["name"] == name and row["run_id"] == run_id for row in read_rows(out_dir / "failures.csv")):
+        return True
+    for row in read_rows(out_dir / "runs.csv"):
+        if row["name"] == name and row["run_id"] == run_id:
+            extensions = round((row["duration"] - config.run.duration) / config.run.averaging_window)
+            return bool(row["steady"]) or not row["flowing"] or extensions >= max_extensions
+    return False
 
 
-def _run_one(config_toml, run_path, name, out_dir):
-    """Worker: run one configuration to completion; returns its summary without
+def lengthened(config, windows):
+    """``config`` with its flow longer by ``windows`` averaging windows (run.duration), its
+    window unchanged: the same run continued, averaged over its last window.
+
+    Returns
+    -------
+    RunConfig
+    """
+    data = config.to_dict()
+    run = data["run"]
+    return RunConfig.from_dict({**data, "run": {**run, "duration": run["duration"] + windows * run["averaging_window"]}})
+
+
+def _resume_point(chain, run_path):
+    """Index in ``chain`` (a configuration and its lengthenings) of the one the run file at
+    ``run_path`` continues: that of its checkpoint, else of the complete file, else 0."""
+    saved = checkpoint_path(run_path)
+    if saved.exists():
+        toml = load_checkpoint(saved)["config_toml"]
+        return next((k for k, config in enumerate(chain) if config.to_toml() == toml), 0)
+    try:
+        run = load_run(run_path)
+    except RunFileError:
+        return 0
+    if run.provenance.get("status") != "complete":
+        return 0
+    return next((k for k, config in enumerate(chain) if config.run_id() == run.run_id), 0)
+
+
+def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_extensions):
+    """Worker: run one configuration to completion, lengthened one averaging window at a time
+    while it flows unsteadily (up to ``max_extensions`` windows); returns its summary without
     the live Profiles object (recomputed arrays instead), ``{"_failure": message}``
     when the simulation failed, or None when another campaign process is running
     it or has finished it."""
     config = RunConfig.from_toml(config_toml)
-    out_dir = Path(out_dir)
+    chain = [lengthened(config, k) for k in range(max_extensions + 1)]
     with _exclusive(f"{run_path}.lock", wait=False) as acquired:
-        if not acquired or (name, config.run_id()) in _listed(out_dir):
+        if not acquired or _recorded(out_dir, name, config, max_extensions):
             return None
         try:
-            summary = run_chute(config, run_path, resume=True, progress=False)
+            k = _resume_point(chain, run_path)
+            summary = run_chute(chain[k], run_path, resume=True, progress=False)
+            while k < max_extensions and summary["flowing"] and not _steady(summary, velocity_drift_bound):
+                k += 1
+                summary = run_chute(chain[k], run_path, resume=True, progress=False)
         except SimulationError as exc:
             return {"_failure": str(exc)}
     profiles = summary.pop("_profiles")
@@ -344,14 +403,16 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     write_configs(preset, config_dir)
     configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
     configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
-    listed = _listed(out_dir)
+    spec = PRESETS[preset]
     order = list(configs) if only is None else list(dict.fromkeys(only))
-    pending = {name: configs[name] for name in order if (name, configs[name].run_id()) not in listed}
+    pending = {name: configs[name] for name in order
+               if not _recorded(out_dir, name, configs[name], spec.max_extensions)}
     show = sys.stderr.isatty() if progress is None else progress
     done = []
     bar = tqdm(total=len(pending), disable=not show, unit="run", mininterval=5.0)
     with _executor(jobs, scheduler) as (submit, completed):
-        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5"), name, str(out_dir)): name
+        futures = {submit(_run_one, config.to_toml(), str(run_dir / f"{name}.h5"), name, str(out_dir),
+                          spec.velocity_drift_bound, spec.max_extensions): name
                    for name, config in pending.items()}
         for future in completed(futures):
             name = futures[future]
@@ -364,7 +425,7 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
                 print(f"campaign {preset}: run {name} failed: {summary['_failure']} (in failures.csv; "
                       "remove its row to retry)", file=sys.stderr)
                 continue
-            _record(out_dir, name, configs[name], summary, PRESETS[preset].velocity_drift_bound)
+            _record(out_dir, name, configs[name], summary, spec.velocity_drift_bound)
             done.append(name)
             bar.set_postfix_str(name)
     bar.close()

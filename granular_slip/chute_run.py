@@ -21,11 +21,14 @@ a run whose row was lost or re-derives rows after a change of the analysis.
 
 Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 (status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
-engine state; ``resume=True`` continues from it bit for bit. A run can also
-be lengthened: resumed with a configuration whose run.duration and
-run.averaging_window alone are larger, the trajectory continues bit for bit,
-provided the new window starts after the checkpoint. The checkpoint is
-removed when the run completes. Besides `collect_provenance`'s record, the run
+engine state; ``resume=True`` continues from it bit for bit. When the run
+completes, the checkpoint gives way to its end state ``RUN.h5.end_state`` (the
+same record at the last step). A run can be lengthened: resumed with a
+configuration whose run.duration and run.averaging_window alone are larger, the
+trajectory continues bit for bit from the checkpoint of an interrupted run or
+from the end state of a complete one, provided the new window starts after that
+state. A run that starts afresh removes the end state of an earlier run at its
+path. Besides `collect_provenance`'s record, the run
 file's provenance holds ``status`` ("running" or "complete"), ``bed_height_m``,
 ``settled_at_rest`` and the solver cost of the steps so far: ``steps``,
 ``unconverged_steps``, ``iterations_mean``.
@@ -76,7 +79,8 @@ class ChuteRun:
     path : str or os.PathLike
         The run file to write (HDF5).
     resume : bool
-        Continue from ``path``'s checkpoint if there is one.
+        Continue from ``path``'s checkpoint if there is one, else from its end state if there is
+        one (a complete run, lengthened or summarized again).
     """
 
     def __init__(self, config, path, *, resume=False):
@@ -101,8 +105,11 @@ class ChuteRun:
         self.frames = []
         self.wall_seconds = 0.0
         self._interval = []
-        if resume and self.checkpoint_path.exists():
-            self._restore()
+        self.restored_from = None
+        if resume:
+            saved = next((p for p in (self.checkpoint_path, end_state_path(self.path)) if p.exists()), None)
+            if saved is not None:
+                self._restore(saved)
 
     # ----------------------------------------------------------------- loop
     @property
@@ -118,6 +125,8 @@ class ChuteRun:
             Show a progress bar; None shows it only on a terminal.
         """
         sim = self.sim
+        if self.restored_from is None:  # a new run: an earlier run's end state no longer matches the file
+            end_state_path(self.path).unlink(missing_ok=True)
         started = time.perf_counter()
         show = sys.stderr.isatty() if progress is None else progress
         bar = tqdm(total=self.total_steps_estimate, initial=sim.step_count, disable=not show,
@@ -140,6 +149,7 @@ class ChuteRun:
         bar.close()
         self.wall_seconds += time.perf_counter() - started
         summary = self._finish()
+        save_checkpoint(end_state_path(self.path), self._state())
         self.checkpoint_path.unlink(missing_ok=True)
         return summary
 
@@ -243,6 +253,10 @@ class ChuteRun:
     def _checkpoint(self):
         if self.frames:
             self._write("running")
+        save_checkpoint(self.checkpoint_path, self._state())
+
+    def _state(self):
+        """The record of a checkpoint or end state: the engine, the run's phase, series and frame count."""
         state = {f"sim_{k}": v for k, v in self.sim.checkpoint().items()}
         state.update({
             "phase": self.phase,
@@ -255,12 +269,13 @@ class ChuteRun:
             "config_toml": self.config.to_toml(),
         })
         state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
-        save_checkpoint(self.checkpoint_path, state)
+        return state
 
-    def _restore(self):
-        state = load_checkpoint(self.checkpoint_path)
+    def _restore(self, saved):
+        """Continue from the checkpoint or end state at ``saved``."""
+        state = load_checkpoint(saved)
         if state["config_toml"] != self.config.to_toml():
-            self._check_extension(RunConfig.from_toml(state["config_toml"]), state)
+            self._check_extension(RunConfig.from_toml(state["config_toml"]), state, saved)
         self.sim.restore({k[4:]: v for k, v in state.items() if k.startswith("sim_")})
         self.phase = state["phase"]
         self.tilt_step = None if state["tilt_step"] < 0 else state["tilt_step"]
@@ -271,22 +286,22 @@ class ChuteRun:
                           for it, ok, normal, shear in state["interval"]]
         self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
         self.frames = list(load_run(self.path).frames[: state["n_frames"]]) if state["n_frames"] else []
+        self.restored_from = Path(saved)
 
-
-    def _check_extension(self, saved, state):
-        """Accept a checkpoint of ``saved`` for this longer run: the configurations
-        may differ only in run.duration and run.averaging_window, and the new
-        window must start after the checkpoint (its samples are all still to come)."""
-        mine, theirs = self.config.to_dict(), saved.to_dict()
+    def _check_extension(self, config, state, saved):
+        """Accept the state at ``saved``, of the run of ``config``, for this longer run: the
+        configurations may differ only in run.duration and run.averaging_window, and the new
+        window must start after the state (its samples are all still to come)."""
+        mine, theirs = self.config.to_dict(), config.to_dict()
         for section in (mine, theirs):
             section["run"] = {k: v for k, v in section["run"].items() if k not in EXTENDABLE_KEYS}
         if mine != theirs:
-            raise ValueError(f"{self.checkpoint_path}: the checkpoint belongs to another configuration")
+            raise ValueError(f"{saved}: the saved state belongs to another configuration")
         done = 0 if state["phase"] == "settle" else self.sim.dt * (state["sim_step_count"] - state["tilt_step"])
         window_start = self.config.run.duration - self.config.run.averaging_window
         if window_start < done:
             raise ValueError(
-                f"{self.checkpoint_path}: cannot extend this run: its checkpoint is {done:.6g} s into the flow, "
+                f"{saved}: cannot extend this run: its saved state is {done:.6g} s into the flow, "
                 f"after the start of the new averaging window at {window_start:.6g} s; "
                 "run.duration - run.averaging_window must be at least the flow time already done")
 
@@ -294,6 +309,12 @@ class ChuteRun:
 def checkpoint_path(path):
     """The checkpoint ``<path>.checkpoint`` beside the run file ``path``."""
     return Path(str(path) + ".checkpoint")
+
+
+def end_state_path(path):
+    """The end state ``<path>.end_state`` of the complete run file ``path`` (a checkpoint at its
+    last step, from which the run can be lengthened)."""
+    return Path(str(path) + ".end_state")
 
 
 def bed_height_from_profile(profiles):
@@ -322,7 +343,7 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
                            window=config.run.averaging_window,
                            tan_theta=math.tan(math.radians(config.chute.angle_deg)),
                            velocity_scale=math.sqrt(g * d), energy_scale=mass * g * d)
-    summary = {"run_id": config.run_id(), "n_bodies": n_bodies, "bed_height": bed_height,
+    summary = {"run_id": config.run_id(), "duration": config.run.duration, "n_bodies": n_bodies, "bed_height": bed_height,
                "bed_height_over_d": bed_height / d, "settled_at_rest": settled_at_rest,
                **verdict.to_dict()}
     grid = SlabGrid(config.run.slab_width * d, max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d)

@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 
 from granular_slip import SimulationError, __version__
-from granular_slip.chute_run import ChuteRun, checkpoint_path
+from granular_slip.chute_run import ChuteRun, checkpoint_path, end_state_path
 from granular_slip.config import ConfigError, load_config
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
@@ -81,7 +81,8 @@ def run_config(config_path, output, *, resume, progress, preset=None):
     output : str or os.PathLike
         The run file; its checkpoint is ``<output>.checkpoint``.
     resume : bool
-        Continue from the checkpoint, which must exist.
+        Continue from the checkpoint, or lengthen a complete run from its end state
+        ``<output>.end_state``; one of them must exist.
     progress : bool or None
         Show a progress bar; None shows it only on a terminal.
     preset : str, optional
@@ -96,7 +97,7 @@ def run_config(config_path, output, *, resume, progress, preset=None):
     Raises
     ------
     CommandError
-        On a missing output directory, or ``resume`` without a checkpoint.
+        On a missing output directory, or ``resume`` without a checkpoint or end state.
     granular_slip.config.ConfigError, granular_slip.io.checkpoint.CheckpointError, ValueError
         On an invalid configuration or checkpoint.
     """
@@ -104,8 +105,8 @@ def run_config(config_path, output, *, resume, progress, preset=None):
     if preset is not None:
         config = with_solver_preset(config, preset)
     output = _output_file(output)
-    if resume and not checkpoint_path(output).exists():
-        raise CommandError(f"{checkpoint_path(output)}: no checkpoint to resume from; "
+    if resume and not (checkpoint_path(output).exists() or end_state_path(output).exists()):
+        raise CommandError(f"{checkpoint_path(output)}: no checkpoint (nor end state) to resume from; "
                            "run without --resume to start over", 2)
     try:
         chute_run = ChuteRun(config, output, resume=resume)
@@ -242,7 +243,7 @@ def build_parser():
     run = commands.add_parser("run", help="run a chute configuration, write its run file, print the summary")
     run.add_argument("config", metavar="CONFIG", help="the TOML configuration")
     run.add_argument("-o", "--output", required=True, metavar="RUN.h5", help="the run file to write")
-    run.add_argument("--resume", action="store_true", help="continue from RUN.h5.checkpoint")
+    run.add_argument("--resume", action="store_true", help="continue from RUN.h5.checkpoint, or lengthen a complete run from RUN.h5.end_state")
     run.add_argument("--preset", choices=tuple(SOLVER_PRESETS),
                      help="solver preset replacing the file's dt, theta, tolerance and sweep cap "
                           "(measured cost and error: bench/RESULTS.md)")

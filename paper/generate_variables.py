@@ -215,10 +215,22 @@ def _configuration_variables(preset):
         "e_pw": number(base.base.restitution), "diameter_mm": number(p.diameter * 1e3),
         "dt_scaled": number(s.dt_scaled), "theta_scheme": number(s.theta), "tolerance": number(s.tolerance),
         "duration": number(r.duration), "averaging_window": number(r.averaging_window),
+        "lengthening": _lengthening_rule(preset),
         "sampling_interval": number(r.sampling_interval), "slab_width": number(r.slab_width),
         "near_wall_low": number(NEAR_WALL[0]), "near_wall_high": number(NEAR_WALL[1]),
         "mu_pw_values": ", ".join(sorted({number(cfg.base.friction) for cfg in configs}, key=float)),
     }
+
+
+def _lengthening_rule(preset):
+    """A sentence stating how far the preset lengthens a run that is not steady."""
+    extensions, run = PRESETS[preset].max_extensions, RunConfig.from_dict(PRESETS[preset].base).run
+    if not extensions:
+        return f"Runs are not lengthened: the verdict is the one at {number(run.duration)} s."
+    return (f"A run that flows but is not steady (below) at its end goes on, bit for bit from its end state, "
+            f"one more window at a time, at most {extensions} times "
+            f"({number(run.duration + extensions * run.averaging_window)} s), and is averaged over its last "
+            f"{number(run.averaging_window)} s: the letter averaged once the flow was steady.")
 
 
 def _criteria_variables(preset):
@@ -251,6 +263,16 @@ def _claim_verdicts(rolling, raw, inertial):
     sentences.append(f"The inertial number at the wall lies in the letter's range in {inside} of {len(inertial)} "
                      "runs.")
     return {"verdict_claims": " ".join(sentences)}
+
+
+def _lengthened_runs(rows, preset):
+    """A sentence naming the runs flowed longer than their configuration (unsteady at its end)."""
+    configs = preset_configs(preset)
+    longer = [row for row in rows if row["duration"] > configs[row["name"]].run.duration * (1 + 1e-9)]
+    if not longer:
+        return "No run has been lengthened so far."
+    return ("Lengthened: " + "; ".join(f"{row['name']} to {number(row['duration'])} s "
+                                       f"({'steady' if row['steady'] else 'still not steady'})" for row in longer) + ".")
 
 
 def variables():
@@ -293,6 +315,7 @@ def variables():
     out["sliding_fractions"] = (", ".join(f"{number(fraction, 2)} at r = {number(r, 2)}" for r, fraction in sorted(at_limit))
                                 if at_limit else NOT_AVAILABLE)
     out["sliding_minus_ratio_max"] = number(max((abs(f - r) for r, f in at_limit), default=None), 2)
+    out["lengthened_runs"] = _lengthened_runs(rows, preset)
     failures = read_rows(paths.processed() / "failures.csv")
     out["n_failed"] = str(len(failures))
     out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures

@@ -103,3 +103,39 @@ def test_rows_are_judged_steady_by_the_presets_bound(monkeypatch, tmp_path):
                 for row in rows]
     assert [row["steady"] for row in rows] == [is_steady(*m, velocity_drift_bound=0.5) for m in measures]
     assert any(row["steady"] for row in rows) and not any(is_steady(*m) for m in measures)
+
+
+def _window_extensions(row, preset):
+    run = preset.base["run"]
+    return round((row["duration"] - run["duration"]) / run["averaging_window"])
+
+
+def test_an_unsteady_run_is_lengthened_window_by_window_and_ends_like_the_longer_run(monkeypatch, tmp_path):
+    # the tiny runs still accelerate at the end (drift 20-33 % per window): not steady, each is
+    # lengthened to the preset's limit unless it becomes steady on the way
+    longer = Preset(description=TINY.description, base=TINY.base, variations=TINY.variations, max_extensions=2)
+    monkeypatch.setitem(PRESETS, "longer", longer)
+    run_campaign("longer", root=tmp_path, jobs=1, progress=False)
+    rows = read_rows(tmp_path / "processed" / "longer" / "runs.csv")
+    assert len(rows) == 2 and all(row["run_id"] == campaign.preset_configs("longer")[row["name"]].run_id()
+                                  for row in rows)
+    assert all(row["steady"] or _window_extensions(row, longer) == 2 for row in rows)
+    assert any(_window_extensions(row, longer) > 0 for row in rows)
+    for row in rows:  # the same numbers as a run of the lengthened configuration from the start
+        config = campaign.lengthened(campaign.preset_configs("longer")[row["name"]], _window_extensions(row, longer))
+        summary = campaign.run_chute(config, str(tmp_path / "direct.h5"))
+        for column in ("duration", "slip_number", "velocity_drift", "mu_w", "steps"):
+            assert row[column] == summary[column], column
+
+
+def test_a_row_left_unsteady_is_pending_when_the_preset_allows_more_windows(monkeypatch, tmp_path):
+    monkeypatch.setitem(PRESETS, "tiny", TINY)
+    run_campaign("tiny", root=tmp_path, jobs=1, progress=False)
+    first = read_rows(tmp_path / "processed" / "tiny" / "runs.csv")
+    assert [_window_extensions(row, TINY) for row in first] == [0, 0] and not any(row["steady"] for row in first)
+    assert run_campaign("tiny", root=tmp_path, jobs=1, progress=False) == []
+    one_more = Preset(description=TINY.description, base=TINY.base, variations=TINY.variations, max_extensions=1)
+    monkeypatch.setitem(PRESETS, "tiny", one_more)
+    assert sorted(run_campaign("tiny", root=tmp_path, jobs=1, progress=False)) == sorted(row["name"] for row in first)
+    assert [_window_extensions(row, TINY) for row in read_rows(tmp_path / "processed" / "tiny" / "runs.csv")] == [1, 1]
+    assert run_campaign("tiny", root=tmp_path, jobs=1, progress=False) == []

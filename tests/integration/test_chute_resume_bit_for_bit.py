@@ -1,13 +1,15 @@
-"""A chute run that crashed resumes from its checkpoint and ends bit for bit like an uninterrupted one."""
+"""A chute run that crashed resumes from its checkpoint and ends bit for bit like an uninterrupted one;
+a crashed or complete run lengthened ends bit for bit like the longer run."""
 import json
 
 import numpy as np
 import pytest
 from _chute_configs import write_config
 
-from granular_slip.chute_run import ChuteRun, checkpoint_path
+from granular_slip.chute_run import ChuteRun, checkpoint_path, end_state_path
 from granular_slip.cli import main
 from granular_slip.config import load_config
+from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.io.runfile import load_run
 
 #: Prime, so that checkpoints fall between samples (every 20 steps) and the
@@ -124,15 +126,18 @@ def test_crashed_run_is_reported_incomplete_and_resume_checks_the_config(config_
 LONGER = {**TINY["run"], "duration": 0.1, "averaging_window": 0.04}
 
 
-def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, straight, tmp_path):
-    longer = write_config(tmp_path, "longer.toml", chute=TINY["chute"], run=LONGER)
-    reference = tmp_path / "longer_straight.h5"
-    assert main(["run", str(longer), "-o", str(reference), "--no-progress"]) == 0
-    reference = load_run(reference)
-    path = tmp_path / "run.h5"
-    crash(config_file, path, crash_step(straight, "flow"))
-    assert main(["run", str(longer), "-o", str(path), "--resume", "--no-progress"]) == 0
-    extended = load_run(path)
+@pytest.fixture(scope="module")
+def longer(config_file):
+    """The configuration file of the lengthened run and its uninterrupted run."""
+    path = write_config(config_file.parent, "longer.toml", chute=TINY["chute"], run=LONGER)
+    reference = config_file.parent / "longer_straight.h5"
+    assert main(["run", str(path), "-o", str(reference), "--no-progress"]) == 0
+    return path, load_run(reference)
+
+
+def assert_same_results(extended, reference):
+    """Same series, profiles, wall values and step count (the lengthened file keeps, besides, the
+    frames of the shorter run's window)."""
     for name, values in reference.series.items():
         assert np.array_equal(extended.series[name], values), name
     for name, value in reference.profiles.items():
@@ -140,6 +145,31 @@ def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, stra
     for name, value in reference.wall.items():
         assert np.array_equal(extended.wall[name], value, equal_nan=True), name
     assert extended.provenance["steps"] == reference.provenance["steps"]
+
+
+def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, straight, longer, tmp_path):
+    path = tmp_path / "run.h5"
+    crash(config_file, path, crash_step(straight, "flow"))
+    assert main(["run", str(longer[0]), "-o", str(path), "--resume", "--no-progress"]) == 0
+    assert_same_results(load_run(path), longer[1])
+
+
+def test_a_complete_run_resumed_longer_from_its_end_state_ends_like_the_longer_run(config_file, longer, tmp_path):
+    path = tmp_path / "run.h5"
+    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
+    assert end_state_path(path).exists() and not checkpoint_path(path).exists()
+    assert load_checkpoint(end_state_path(path))["config_toml"] == load_config(config_file).to_toml()
+    assert main(["run", str(longer[0]), "-o", str(path), "--resume", "--no-progress"]) == 0
+    assert_same_results(load_run(path), longer[1])
+    assert load_checkpoint(end_state_path(path))["config_toml"] == load_config(longer[0]).to_toml()
+
+
+def test_a_run_started_afresh_removes_the_end_state_of_the_earlier_run(config_file, straight, tmp_path):
+    # else a later --resume could continue the earlier run's state with the new run's frames
+    path = tmp_path / "run.h5"
+    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
+    crash(config_file, path, crash_step(straight, "flow"))
+    assert not end_state_path(path).exists() and checkpoint_path(path).exists()
 
 
 def test_lengthening_is_refused_when_the_new_window_would_start_before_the_checkpoint(
@@ -153,3 +183,14 @@ def test_lengthening_is_refused_when_the_new_window_would_start_before_the_check
     assert main(["run", str(short_window_start), "-o", str(path), "--resume"]) == 2
     assert "cannot extend this run" in capsys.readouterr().err
     assert (checkpoint_path(path).read_bytes(), path.read_bytes()) == saved
+
+
+def test_resuming_a_complete_run_with_another_configuration_is_refused(config_file, tmp_path, capsys):
+    path = tmp_path / "run.h5"
+    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
+    saved = end_state_path(path).read_bytes(), path.read_bytes()
+    other = write_config(tmp_path, "other.toml", chute=TINY["chute"], run={**TINY["run"], "seed": 1})
+    capsys.readouterr()
+    assert main(["run", str(other), "-o", str(path), "--resume"]) == 2
+    assert "another configuration" in capsys.readouterr().err
+    assert (end_state_path(path).read_bytes(), path.read_bytes()) == saved
