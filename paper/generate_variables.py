@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "figures"))
 import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
-from granular_slip.analysis.fit import (CONFIDENCE, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
+from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
                                         exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
                                         wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
@@ -459,7 +459,10 @@ def quick_markdown():
     return ("\n".join(lines) + f"\n\nQuick cell: H = {number(quick.chute.height)} d, L = {number(quick.chute.length)} d, "
             f"θ = {number(quick.chute.angle_deg)}°, {number(quick.run.duration)} s of flow, the last "
             f"{number(quick.run.averaging_window)} s averaged; its runs are judged steady under a velocity drift of "
-            f"{percent(PRESETS['quick'].velocity_drift_bound)} (the paper's: {percent(PRESETS['paper'].velocity_drift_bound)}).\n")
+            f"{percent(PRESETS['quick'].velocity_drift_bound)} (the paper's: {percent(PRESETS['paper'].velocity_drift_bound)}).\n"
+            + _few_points_note([campaign[shape]["n_points"] for campaign in published.values()
+                                for shape in ("elongated", "regular")
+                                if shape in campaign and campaign[shape]["A"] is not None]))
 
 
 def elliptic_factors_markdown(table, factors):
@@ -481,7 +484,19 @@ def elliptic_factors_markdown(table, factors):
         else:
             lines.append(f"| {number(factor)} | {entry['n_points']} | {number(entry['A'])} {interval(entry['A_ci'])} "
                          f"| {number(entry['B'])} {interval(entry['B_ci'])} |")
-    return "\n".join(lines) + "\n"
+    counts = [entry["n_points"] for entry in (table.get(f"elongated_ef{f:g}") for f in factors)
+              if entry is not None and entry["A"] is not None]
+    return "\n".join(lines) + "\n" + _few_points_note(counts)
+
+
+def _few_points_note(counts):
+    """A warning under a table of fits when one rests on fewer than FEW_POINTS runs ('' otherwise)."""
+    few = sorted({n for n in counts if n < FEW_POINTS})
+    if not few:
+        return ""
+    return (f"\nIntervals of fits through {' or '.join(map(str, few))} runs are the spread of fits through subsets "
+            f"of the same runs, not {percent(CONFIDENCE)} confidence intervals: they understate the uncertainty "
+            f"(below {FEW_POINTS} runs; `granular_slip.analysis.fit`).\n")
 
 
 def shear_definitions_markdown(rows, base_factor):

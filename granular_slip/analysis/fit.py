@@ -13,7 +13,10 @@ Intervals. 95 % percentile bootstrap: ``n_bootstrap`` resamples of the points
 with replacement (a seeded `numpy.random.Generator`), each refitted the same
 way; the 2.5 and 97.5 percentiles of the refitted A and B. A resample with
 fewer than two distinct x cannot fix two parameters: it is discarded and drawn
-again (rare beyond a handful of points).
+again (rare beyond a handful of points). With few points the interval is only
+the spread of fits through subsets of the same points (3 points give at most 4
+distinct fits): below :data:`FEW_POINTS` it understates the uncertainty, and
+the report says so beside such a fit.
 
 Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
 enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
@@ -36,6 +39,8 @@ LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
 LETTER_TOLERANCE_A, LETTER_TOLERANCE_B = 0.15, 0.05
 #: Probability of the bootstrap intervals.
 CONFIDENCE = 0.95
+#: Below this many points a bootstrap interval is the spread of a few subset fits, not a confidence interval.
+FEW_POINTS = 5
 #: Draws of degenerate resamples allowed, as a multiple of n_bootstrap, before giving up.
 _MAX_DRAWS_FACTOR = 20
 

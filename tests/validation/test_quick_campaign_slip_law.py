@@ -9,7 +9,9 @@ CPU's BLAS kernels, another compiler) each run is another realisation of the sam
 tolerance is therefore statistical and wider than test (a)'s refit to rounding: every run must be
 steady (under the quick preset's bound) and flowing, and A and B must lie inside the published 95 %
 bootstrap intervals (``data/processed/quick/slip_law.json``), the spread of the fit over resamplings
-of runs of this scatter. How the quick law compares with the paper campaign's is reported, not
+of runs of this scatter. With 3 runs per shape those intervals are the spread of the fits through
+subsets of the 3 runs (``FEW_POINTS`` in granular_slip.analysis.fit): narrower than a 95 % confidence
+interval, so on another platform this test is strict rather than lax. How the quick law compares with the paper campaign's is reported, not
 asserted here: the cells differ (H = 15 d at 30 deg against 30 d at 29 deg).
 """
 import json
