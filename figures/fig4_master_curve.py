@@ -48,7 +48,7 @@ def main():
                 continue
             main_fit = key == shape
             curve.plot(ratio, slip_law(ratio, entry["A"], entry["B"]), "-" if main_fit else ":", color=colour,
-                       linewidth=1.0 if main_fit else 0.7, label=_fit_label(entry) if main_fit else None)
+                       linewidth=1.0 if main_fit else 0.7, label=_fit_label(entry, main_fit))
             fit = slip_law(x, entry["A"], entry["B"])
             residual.plot(x, (y - fit) / fit, marker, color=colour, mfc=face, linestyle="none")
         A, B = LETTER_SLIP_LAWS[shape]
@@ -85,9 +85,13 @@ def _groups(table, shape):
                      if key.startswith("elongated_ef") and entry["elliptic_factor"] != base]
 
 
-def _fit_label(entry):
+def _fit_label(entry, main_fit):
+    """The legend of a fitted line: the main group's with its intervals (two lines), another
+    elliptic factor's (dotted) with its values only."""
+    if not main_fit:
+        return f"ours, ef {entry['elliptic_factor']:g}: A={entry['A']:.3g} B={entry['B']:.3g}"
     (a_low, a_high), (b_low, b_high) = entry["A_ci"], entry["B_ci"]
-    return (f"ours: A={entry['A']:.3g} [{a_low:.3g},{a_high:.3g}] "
+    return (f"ours: A={entry['A']:.3g} [{a_low:.3g},{a_high:.3g}]\n"
             f"B={entry['B']:.3g} [{b_low:.3g},{b_high:.3g}]")
 
 
