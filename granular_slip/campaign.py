@@ -227,23 +227,27 @@ def _steady(summary, velocity_drift_bound):
 
 #: Columns read as text even when they look like numbers (a run_id of hex digits may be all digits).
 TEXT_COLUMNS = frozenset({"name", "run_id", "shape", "reason"})
+#: Columns of counts, read as int (and so written without a decimal point).
+INTEGER_COLUMNS = frozenset({"seed", "n_bodies", "steps", "unconverged_steps"})
 
 
 def read_rows(path):
-    """Rows of a runs.csv or failures.csv as dicts (numbers as float where possible, the
-    :data:`TEXT_COLUMNS` as text); [] if absent."""
+    """Rows of a runs.csv or failures.csv as dicts (the :data:`TEXT_COLUMNS` as text, the
+    :data:`INTEGER_COLUMNS` as int, other numbers as float where possible); [] if absent."""
     path = Path(path)
     if not path.exists():
         return []
     with path.open(newline="") as handle:
-        return [{k: v if k in TEXT_COLUMNS else _number(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+        return [{k: v if k in TEXT_COLUMNS else _number(v, k in INTEGER_COLUMNS) for k, v in row.items()}
+                for row in csv.DictReader(handle)]
 
 
-def _number(text):
+def _number(text, integer):
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         return {"True": True, "False": False}.get(text, text)
+    return int(value) if integer and value.is_integer() else value
 
 
 def write_rows(path, rows, columns=(*PARAMETER_COLUMNS, *RESULT_COLUMNS), order="name"):
@@ -252,9 +256,16 @@ def write_rows(path, rows, columns=(*PARAMETER_COLUMNS, *RESULT_COLUMNS), order=
     writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for row in sorted(rows, key=lambda r: r[order]):
-        writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+        writer.writerow({k: _cell(k, v) for k, v in row.items()})
     with atomic_write(path) as temporary:
         Path(temporary).write_text(buffer.getvalue())
+
+
+def _cell(column, value):
+    """The text of one value: floats exactly (repr), whole counts of the INTEGER_COLUMNS as int."""
+    if not isinstance(value, float):
+        return value
+    return str(int(value)) if column in INTEGER_COLUMNS and value.is_integer() else repr(value)
 
 
 def write_profiles(path, arrays):

@@ -139,3 +139,12 @@ def test_a_row_left_unsteady_is_pending_when_the_preset_allows_more_windows(monk
     assert sorted(run_campaign("tiny", root=tmp_path, jobs=1, progress=False)) == sorted(row["name"] for row in first)
     assert [_window_extensions(row, TINY) for row in read_rows(tmp_path / "processed" / "tiny" / "runs.csv")] == [1, 1]
     assert run_campaign("tiny", root=tmp_path, jobs=1, progress=False) == []
+
+
+def test_counts_are_read_as_int_and_written_without_a_decimal_point(tmp_path):
+    path = tmp_path / "runs.csv"
+    campaign.write_rows(path, [{"name": "a", "seed": 0.0, "n_bodies": 611.0, "steps": 99, "mu_pw": 0.8}],
+                        columns=("name", "seed", "n_bodies", "steps", "mu_pw"))
+    assert path.read_text().splitlines()[1] == "a,0,611,99,0.8"
+    (row,) = read_rows(path)
+    assert [type(row[k]) for k in ("seed", "n_bodies", "steps", "mu_pw")] == [int, int, int, float]
