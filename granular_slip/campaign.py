@@ -443,6 +443,68 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     return done
 
 
+#: The states of :func:`campaign_status`, in the order of its counts.
+RUN_STATES = ("done", "failed", "running", "interrupted", "to lengthen", "pending")
+
+
+def campaign_status(preset, *, root):
+    """Where each run of ``preset`` stands in the data/ directory ``root``, without running anything.
+
+    A run is ``done`` (its row is final: steady, at rest or lengthened as far as the preset allows),
+    ``failed`` (in failures.csv), ``running`` (a campaign process holds its lock), ``interrupted``
+    (a checkpoint and no process), ``to lengthen`` (a row that is not final) or ``pending``.
+
+    Parameters
+    ----------
+    preset : str
+        A key of :data:`PRESETS`.
+    root : path
+        The data/ directory.
+
+    Returns
+    -------
+    list of dict
+        One per run, by name: ``name``, ``state`` (one of :data:`RUN_STATES`), ``flow_time`` [s]
+        simulated so far (its row's duration, or its checkpoint's; 0 before the flow, NaN with
+        neither) and ``slip_number`` (NaN without a row).
+    """
+    root, spec = Path(root), PRESETS[preset]
+    out_dir, run_dir = root / "processed" / preset, root / "runs" / preset
+    rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
+    failed = {row["name"] for row in read_rows(out_dir / "failures.csv")}
+    status = []
+    for name, config in sorted(preset_configs(preset).items()):
+        row = rows.get(name) if rows.get(name, {}).get("run_id") == config.run_id() else None
+        run_path = run_dir / f"{name}.h5"
+        saved = checkpoint_path(run_path)
+        flow_time = row["duration"] if row else math.nan
+        if saved.exists():
+            record = load_checkpoint(saved)
+            flow_time = (0.0 if record["phase"] == "settle"
+                         else config.dt() * (record["sim_step_count"] - record["tilt_step"]))
+        if name in failed:
+            state = "failed"
+        elif row is not None and _recorded(out_dir, name, config, spec.max_extensions):
+            state = "done"
+        elif _held(f"{run_path}.lock"):
+            state = "running"
+        elif saved.exists():
+            state = "interrupted"
+        else:
+            state = "pending" if row is None else "to lengthen"
+        status.append({"name": name, "state": state, "flow_time": float(flow_time),
+                       "slip_number": row["slip_number"] if row else math.nan})
+    return status
+
+
+def _held(lock_path):
+    """Whether a process holds the run lock at ``lock_path`` (taken and released at once when free)."""
+    if not Path(lock_path).exists():
+        return False
+    with _exclusive(lock_path, wait=False) as acquired:
+        return not acquired
+
+
 class _executor:
     """Context manager giving ``(submit, as_completed)`` on local processes or Dask."""
 

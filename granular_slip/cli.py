@@ -7,7 +7,7 @@
     granular-slip windows RUN.h5 [--window SECONDS] [--every SECONDS] [-o WINDOWS.csv]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
-    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...]
+    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
     granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR]
 
@@ -196,8 +196,17 @@ def _profiles(args):
 
 
 def _campaign(args):
-    from granular_slip.campaign import run_campaign
+    from granular_slip.campaign import RUN_STATES, campaign_status, run_campaign
 
+    if args.status:
+        status = campaign_status(args.preset, root=args.data)
+        width = max(len(entry["name"]) for entry in status)
+        print(f"{'run':<{width}}  {'state':<11}  flow time [s]  slip number")
+        for entry in status:
+            print(f"{entry['name']:<{width}}  {entry['state']:<11}  {entry['flow_time']:>13.3f}  {entry['slip_number']:.4g}")
+        counts = [f"{sum(e['state'] == state for e in status)} {state}" for state in RUN_STATES]
+        print(f"campaign {args.preset}: {len(status)} runs: " + ", ".join(counts))
+        return
     done = run_campaign(args.preset, root=args.data, jobs=args.jobs, scheduler=args.scheduler,
                         progress=args.progress, only=args.only)
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
@@ -284,6 +293,8 @@ def build_parser():
     campaign.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
     campaign.add_argument("--only", nargs="+", metavar="NAME",
                           help="run only these runs (file stems in data/configs/PRESET/)")
+    campaign.add_argument("--status", action="store_true",
+                          help="print where each run stands (done, failed, running, ...) and run nothing")
     campaign.set_defaults(handler=_campaign)
 
     fit = commands.add_parser("fit", help="fit v_slip/(gamma_dot d) = A (r/(1-r))^B to a campaign's runs")

@@ -148,3 +148,47 @@ def test_counts_are_read_as_int_and_written_without_a_decimal_point(tmp_path):
     assert path.read_text().splitlines()[1] == "a,0,611,99,0.8"
     (row,) = read_rows(path)
     assert [type(row[k]) for k in ("seed", "n_bodies", "steps", "mu_pw")] == [int, int, int, float]
+
+
+def test_the_status_says_where_each_run_stands(monkeypatch, tmp_path):
+    from granular_slip.chute_run import ChuteRun
+
+    checkpointing = Preset(description=TINY.description, variations=TINY.variations,
+                           base={**TINY.base, "run": {**TINY.base["run"], "checkpoint_interval": 100}})
+    monkeypatch.setitem(PRESETS, "tiny", checkpointing)
+    first, second = sorted(campaign.preset_configs("tiny"))
+
+    def states():
+        return {entry["name"]: entry["state"] for entry in campaign.campaign_status("tiny", root=tmp_path)}
+
+    assert states() == {first: "pending", second: "pending"}
+    run_dir = tmp_path / "runs" / "tiny"
+    run_dir.mkdir(parents=True)
+    chute_run = ChuteRun(campaign.preset_configs("tiny")[first], run_dir / f"{first}.h5")
+    original = chute_run.sim.step
+
+    def step():  # the process dies in the deposit, after its checkpoints at 100 and 200 steps
+        if chute_run.sim.step_count >= 250:
+            raise KeyboardInterrupt
+        return original()
+
+    chute_run.sim.step = step
+    with pytest.raises(KeyboardInterrupt):
+        chute_run.execute(progress=False)
+    (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == first]
+    assert (entry["state"], entry["flow_time"]) == ("interrupted", 0.0)
+    with open(run_dir / f"{first}.h5.lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        assert states()[first] == "running"
+    run_campaign("tiny", root=tmp_path, jobs=1, progress=False)
+    status = campaign.campaign_status("tiny", root=tmp_path)
+    rows = {row["name"]: row for row in read_rows(tmp_path / "processed" / "tiny" / "runs.csv")}
+    assert [(e["state"], e["flow_time"], e["slip_number"]) for e in status] == [
+        ("done", rows[name]["duration"], rows[name]["slip_number"]) for name in (first, second)]
+    monkeypatch.setitem(PRESETS, "tiny", Preset(description=TINY.description, variations=TINY.variations,
+                                                base=checkpointing.base, max_extensions=1))
+    assert states() == {first: "to lengthen", second: "to lengthen"}  # neither tiny run is steady
+    campaign.write_rows(tmp_path / "processed" / "tiny" / "failures.csv",
+                        [{"name": second, "run_id": campaign.preset_configs("tiny")[second].run_id(), "reason": "x"}],
+                        campaign.FAILURE_COLUMNS)
+    assert states()[second] == "failed"
