@@ -475,18 +475,34 @@ def elliptic_factors_markdown(table, factors):
     factors : iterable of float
         The factors the preset runs (each listed, fitted or not).
     """
-    lines = ["| elliptic factor | fitted runs | A | B |", "|---|---|---|---|"]
+    regular = table.get("regular")
+    relative = regular is not None and regular["A"] is not None
+    letter_ratio = LETTER_SLIP_LAWS["elongated"][0] / LETTER_SLIP_LAWS["regular"][0]
+    letter_shift = LETTER_SLIP_LAWS["elongated"][1] - LETTER_SLIP_LAWS["regular"][1]
+    lines = ["| elliptic factor | fitted runs | A | B | A / A<sub>regular</sub> | B − B<sub>regular</sub> |",
+             "|---|---|---|---|---|---|"]
     for factor in sorted(factors):
         entry = table.get(f"elongated_ef{factor:g}")
         if entry is None or entry["A"] is None:
             count = 0 if entry is None else entry["n_points"]
-            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | |")
+            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | | | |")
         else:
+            versus = (f"{number(entry['A'] / regular['A'])} | {entry['B'] - regular['B']:+.2f}" if relative
+                      else "n/a | n/a")
             lines.append(f"| {number(factor)} | {entry['n_points']} | {number(entry['A'])} {interval(entry['A_ci'])} "
-                         f"| {number(entry['B'])} {interval(entry['B_ci'])} |")
-    counts = [entry["n_points"] for entry in (table.get(f"elongated_ef{f:g}") for f in factors)
-              if entry is not None and entry["A"] is not None]
-    return "\n".join(lines) + "\n" + _few_points_note(counts)
+                         f"| {number(entry['B'])} {interval(entry['B_ci'])} | {versus} |")
+    lines.append(f"| letter (factor not given) | | {number(LETTER_SLIP_LAWS['elongated'][0])} "
+                 f"| {number(LETTER_SLIP_LAWS['elongated'][1])} | {number(letter_ratio)} | {letter_shift:+.2f} |")
+    fitted = {f: table[f"elongated_ef{f:g}"] for f in factors
+              if table.get(f"elongated_ef{f:g}") is not None and table[f"elongated_ef{f:g}"]["A"] is not None}
+    closest = ""
+    if relative and fitted:
+        factor = min(fitted, key=lambda f: abs(math.log(fitted[f]["A"] / regular["A"] / letter_ratio)))
+        closest = (f"\nThe factor whose A / A<sub>regular</sub> comes closest to the letter's "
+                   f"{number(letter_ratio)} is {number(factor)} ({number(fitted[factor]['A'] / regular['A'])}); "
+                   f"its A is still {number(LETTER_SLIP_LAWS['elongated'][0] / fitted[factor]['A'], 2)}× below the "
+                   f"letter's, as the regular pentagons' is {number(LETTER_SLIP_LAWS['regular'][0] / regular['A'], 2)}×.\n")
+    return "\n".join(lines) + "\n" + closest + _few_points_note([entry["n_points"] for entry in fitted.values()])
 
 
 def _few_points_note(counts):
