@@ -243,6 +243,19 @@ def _criteria_variables(preset):
             "n_bootstrap": str(inspect.signature(fit_table).parameters["n_bootstrap"].default)}
 
 
+def _rolling_by_grain(steady):
+    """The range of |v_rolling/v_sliding| over the steady, flowing runs of each grain shape."""
+    groups = {}
+    for row in steady:
+        if row["v_sliding"] != 0:
+            key = "regular" if row["shape"] == "regular" else f"elliptic factor {number(row['elliptic_factor'])}"
+            groups.setdefault(key, []).append(abs(row["v_rolling"] / row["v_sliding"]))
+    if not groups:
+        return ""
+    return "By grain: " + "; ".join(f"{key} {number(min(values), 2)}–{number(max(values), 2)} ({len(values)} runs)"
+                                    for key, values in sorted(groups.items())) + "."
+
+
 def _claim_verdicts(rolling, raw, inertial):
     """Sentences saying whether the rolling, flow-rate and regime claims hold in our runs."""
     if not rolling:
@@ -299,6 +312,7 @@ def variables():
     out["rolling_ratio_max"] = number(max(rolling, default=None), 2)
     out["rolling_ratio_n_below"] = str(sum(value < LETTER["rolling_ratio"] for value in rolling))
     out["rolling_ratio_n"] = str(len(rolling))
+    out["rolling_by_grain"] = _rolling_by_grain(steady)
     inertial = [row["inertial_number_wall"] for row in steady if math.isfinite(row["inertial_number_wall"])]
     out["inertial_min"] = number(min(inertial, default=None), 2)
     out["inertial_max"] = number(max(inertial, default=None), 2)
