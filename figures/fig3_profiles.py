@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.ticker import MultipleLocator
 
 import common
 
@@ -80,8 +81,9 @@ def _mean_velocity(axis, rows):
             axis.plot(mu_pw, no_slip, "s", label="no slip" + common.EXCLUDED_MARK, **common.EXCLUDED_STYLE)
     axis.set_xlabel(r"$\mu_{pw}$")
     axis.set_ylabel(r"$\langle v_x \rangle / \sqrt{g d_p}$")
-    if rows:
-        axis.legend(loc="lower right")
+    axis.xaxis.set_major_locator(MultipleLocator(0.1))
+    if rows:  # the points fall from upper left to lower right: the legend goes above them
+        axis.legend(loc="upper right", fontsize=5, handlelength=2.5)
 
 
 if __name__ == "__main__":
