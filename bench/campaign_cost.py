@@ -1,0 +1,55 @@
+"""The cost of a campaign's finished runs, from its runs.csv, as the markdown table of RESULTS.md.
+
+Per run: Gauss-Seidel sweeps per step (mean), steps at the sweep cap, wall seconds and wall seconds
+per simulated second (deposit and flow), as recorded by the campaign (`wall_seconds` adds the
+segments of a resumed or lengthened run).
+
+    python bench/campaign_cost.py                 # data/processed/paper/runs.csv
+    python bench/campaign_cost.py --preset quick
+"""
+import argparse
+import sys
+from pathlib import Path
+
+from granular_slip.campaign import read_rows
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def label(row):
+    """A short name of a run: its shape and elliptic factor, then what differs from the base case."""
+    grain = "regular" if row["shape"] == "regular" else f"ef {row['elliptic_factor']:g}"
+    extra = [f"{key} {row[column]:g}" for key, column, base in (("θ", "angle_deg", 29.0), ("H", "height", 30.0),
+                                                                 ("g", "gravity", 9.81), ("ρ_p", "density", 1000.0))
+             if row[column] != base]
+    return ", ".join([grain, f"μ_pw {row['mu_pw']:g}", *extra])
+
+
+def cost_table(rows):
+    """The markdown table of the rows' cost, sorted by shape, factor, then the other parameters."""
+    lines = ["| run | flow s | sweeps per step | steps at the cap | wall s | wall s per simulated s |",
+             "|---|---|---|---|---|---|"]
+    key = lambda row: (row["shape"], row["elliptic_factor"], row["angle_deg"], row["height"], row["gravity"],
+                       row["density"], row["mu_pw"])
+    for row in sorted(rows, key=key):
+        share = row["unconverged_steps"] / row["steps"]
+        lines.append(f"| {label(row)} | {row['duration']:.3g} | {row['iterations_mean']:.0f} | "
+                     f"{row['unconverged_steps']} ({share:.2%}) | {row['wall_seconds']:.0f} | "
+                     f"{row['wall_seconds_per_simulated_second']:.0f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", default="paper")
+    args = parser.parse_args(argv)
+    rows = read_rows(ROOT / "data" / "processed" / args.preset / "runs.csv")
+    if not rows:
+        print(f"campaign_cost.py: no rows in data/processed/{args.preset}/runs.csv", file=sys.stderr)
+        return 1
+    print(cost_table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
