@@ -486,13 +486,58 @@ def _summarize_again(config, run):
     return summary
 
 
+def _sample_steps(run, config):
+    """The flow steps of a run file's frames that are samples (multiples of the sampling interval)."""
+    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    steps = {round((frame.time - run.frames[0].time) / dt) for frame in run.frames}
+    return {step for step in steps if step % every == 0}
+
+
+def window_covered(run, config, window, end):
+    """Whether a run file holds a frame of every sample of the window ``(end - window, end]``
+    (flow times [s]): its own averaging window, and for a lengthened run those of its shorter runs.
+
+    Parameters
+    ----------
+    run : Run
+        A loaded run file (its first frame is the tilt).
+    config : RunConfig
+        Its configuration.
+    window, end : float
+        [s].
+
+    Returns
+    -------
+    bool
+    """
+    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    low, high = round((end - window) / dt), round(end / dt)
+    if low < 0 or high > round(config.run.duration / dt):
+        return False
+    samples = _sample_steps(run, config)
+    return all(step in samples for step in range((low // every + 1) * every, high + 1, every))
+
+
+def _sampled_spans(run, config):
+    """The flow-time intervals [s] of two or more consecutive sample frames, as text for a message."""
+    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    samples = sorted(_sample_steps(run, config))
+    spans, first = [], samples[0]
+    for before, step in zip(samples, samples[1:] + [None]):
+        if step != before + every:
+            if before > first:
+                spans.append(f"[{first * dt:.6g}, {before * dt:.6g}]")
+            first = step
+    return ", ".join(spans) or "none"
+
+
 def window_summaries(config, path, window, ends):
     """Summaries of the windows ``[end - window, end]`` of a complete run file, each as if the run
     had ended there: whether its window averages have converged in time.
 
     Each window is summarized by :func:`summarize` from the run's frames inside it and its series
     up to ``end``; the window ending with the run is the run's own summary. The run must keep
-    frames over every window asked for (its ``averaging_window`` reaches back far enough).
+    frames of every sample over every window asked for (:func:`window_covered`).
 
     Parameters
     ----------
@@ -503,7 +548,7 @@ def window_summaries(config, path, window, ends):
     window : float
         Duration of each window [s], > 0.
     ends : sequence of float
-        Flow times the windows end at [s], each in ``[first frame + window, run.duration]``.
+        Flow times the windows end at [s], each window covered by the frames (:func:`window_covered`).
 
     Returns
     -------
@@ -518,14 +563,14 @@ def window_summaries(config, path, window, ends):
     if not window > 0:
         raise ValueError(f"window must be > 0 [s], got {window!r}")
     run = _load_complete(path, config)
-    frames_from = config.run.duration - config.run.averaging_window
     series_all = {name: np.asarray(values) for name, values in run.series.items()}
     data = config.to_dict()
     summaries = []
     for end in ends:
-        if not frames_from + window - 1e-9 <= end <= config.run.duration + 1e-9:
-            raise ValueError(f"ends: {end!r} s must lie in [{frames_from + window:g}, {config.run.duration:g}] s "
-                             f"(windows of {window:g} s inside the frames, which start at {frames_from:g} s)")
+        if not window_covered(run, config, window, end):
+            raise ValueError(f"ends: the window of {window:g} s ending at {end!r} s must lie in the run "
+                             f"(0 to {config.run.duration:g} s) where its frames hold every sample: "
+                             f"{_sampled_spans(run, config)} s")
         settings = RunConfig.from_dict({**data, "run": {**data["run"], "duration": end, "averaging_window": window}})
         kept = series_all["time"] <= end * (1 + 1e-12)
         summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()},

@@ -156,7 +156,7 @@ WINDOW_COLUMNS = ("window_end", "mean_velocity", "velocity_drift", "steady", "v_
 
 def _windows(args):
     from granular_slip.campaign import write_rows
-    from granular_slip.chute_run import window_summaries
+    from granular_slip.chute_run import window_covered, window_summaries
     from granular_slip.config import RunConfig
 
     run = load_run(args.run)
@@ -165,10 +165,11 @@ def _windows(args):
     config = RunConfig.from_toml(run.config_toml)
     if not (args.window > 0 and args.every > 0):
         raise CommandError(f"--window and --every must be > 0 [s], got {args.window!r} and {args.every!r}", 2)
-    # ends every --every seconds back from the run's end, as far as the frames allow
-    # (window_summaries refuses a window longer than the frames)
-    count = max(1, int((config.run.averaging_window - args.window) / args.every + 1e-9) + 1)
-    ends = [config.run.duration - k * args.every for k in reversed(range(count))]
+    # ends every --every seconds back from the run's end, as far as the frames hold every sample
+    # (the last window alone when even it is not covered: window_summaries says why)
+    ends = [config.run.duration]
+    while window_covered(run, config, args.window, ends[0] - args.every):
+        ends.insert(0, ends[0] - args.every)
     rows = [{key: summary[key] for key in WINDOW_COLUMNS}
             for summary in window_summaries(config, args.run, args.window, ends)]
     if args.output:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from _chute_configs import write_config
 
-from granular_slip.chute_run import ChuteRun, checkpoint_path, end_state_path
+from granular_slip.chute_run import (ChuteRun, checkpoint_path, end_state_path, window_covered,
+                                     summarize_run_file, window_summaries)
 from granular_slip.cli import main
 from granular_slip.config import load_config
 from granular_slip.io.checkpoint import load_checkpoint
@@ -154,7 +155,8 @@ def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, stra
     assert_same_results(load_run(path), longer[1])
 
 
-def test_a_complete_run_resumed_longer_from_its_end_state_ends_like_the_longer_run(config_file, longer, tmp_path):
+def test_a_complete_run_resumed_longer_from_its_end_state_ends_like_the_longer_run(config_file, straight, longer,
+                                                                                    tmp_path):
     path = tmp_path / "run.h5"
     assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
     assert end_state_path(path).exists() and not checkpoint_path(path).exists()
@@ -162,6 +164,15 @@ def test_a_complete_run_resumed_longer_from_its_end_state_ends_like_the_longer_r
     assert main(["run", str(longer[0]), "-o", str(path), "--resume", "--no-progress"]) == 0
     assert_same_results(load_run(path), longer[1])
     assert load_checkpoint(end_state_path(path))["config_toml"] == load_config(longer[0]).to_toml()
+    # the lengthened file keeps the shorter run's window: summarized there, it is the shorter run
+    short, long_ = load_config(config_file), load_config(longer[0])
+    run = load_run(path)
+    assert window_covered(run, long_, short.run.averaging_window, short.run.duration)
+    assert not window_covered(run, long_, short.run.averaging_window, short.run.duration + 0.005)  # not recorded
+    (earlier,) = window_summaries(long_, path, short.run.averaging_window, [short.run.duration])
+    reference = summarize_run_file(short, straight.path)
+    for key in ("slip_number", "v_slip", "gamma_dot_wall", "mu_w", "velocity_drift", "mean_velocity"):
+        assert earlier[key] == reference[key], key
 
 
 def test_a_run_started_afresh_removes_the_end_state_of_the_earlier_run(config_file, straight, tmp_path):

@@ -85,9 +85,9 @@ def test_earlier_windows_average_their_own_samples(finished):
 
 def test_windows_outside_the_frames_are_refused(finished):
     config, path, _ = finished
-    with pytest.raises(ValueError, match="must lie in"):
+    with pytest.raises(ValueError, match=r"must lie in the run .* every sample: \[0\.030"):
         window_summaries(config, path, 0.01, [0.035])  # frames start at 0.03 s: the window would reach before
-    with pytest.raises(ValueError, match="must lie in"):
+    with pytest.raises(ValueError, match="must lie in the run"):
         window_summaries(config, path, 0.01, [0.07])
 
 
