@@ -11,29 +11,19 @@ import argparse
 import sys
 from pathlib import Path
 
-from granular_slip.campaign import read_rows
+from granular_slip.campaign import base_columns, read_rows, run_label, run_order
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def label(row):
-    """A short name of a run: its shape and elliptic factor, then what differs from the base case."""
-    grain = "regular" if row["shape"] == "regular" else f"ef {row['elliptic_factor']:g}"
-    extra = [f"{key} {row[column]:g}" for key, column, base in (("θ", "angle_deg", 29.0), ("H", "height", 30.0),
-                                                                 ("g", "gravity", 9.81), ("ρ_p", "density", 1000.0))
-             if row[column] != base]
-    return ", ".join([grain, f"μ_pw {row['mu_pw']:g}", *extra])
-
-
-def cost_table(rows):
-    """The markdown table of the rows' cost, sorted by shape, factor, then the other parameters."""
+def cost_table(rows, base):
+    """The markdown table of the rows' cost, sorted by shape, factor, then the other parameters
+    (``base``: the preset's :func:`~granular_slip.campaign.base_columns`, for the labels)."""
     lines = ["| run | flow s | sweeps per step | steps at the cap | wall s | wall s per simulated s |",
              "|---|---|---|---|---|---|"]
-    key = lambda row: (row["shape"], row["elliptic_factor"], row["angle_deg"], row["height"], row["gravity"],
-                       row["density"], row["mu_pw"])
-    for row in sorted(rows, key=key):
+    for row in sorted(rows, key=run_order):
         share = row["unconverged_steps"] / row["steps"]
-        lines.append(f"| {label(row)} | {row['duration']:.3g} | {row['iterations_mean']:.0f} | "
+        lines.append(f"| {run_label(row, base)} | {row['duration']:.3g} | {row['iterations_mean']:.0f} | "
                      f"{row['unconverged_steps']} ({share:.2%}) | {row['wall_seconds']:.0f} | "
                      f"{row['wall_seconds_per_simulated_second']:.0f} |")
     return "\n".join(lines)
@@ -47,7 +37,7 @@ def main(argv=None):
     if not rows:
         print(f"campaign_cost.py: no rows in data/processed/{args.preset}/runs.csv", file=sys.stderr)
         return 1
-    print(cost_table(rows))
+    print(cost_table(rows, base_columns(args.preset)))
     return 0
 
 

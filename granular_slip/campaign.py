@@ -192,6 +192,22 @@ def base_columns(preset):
             "gravity": config.chute.gravity, "density": config.particles.density}
 
 
+def run_label(row, base):
+    """A short label of a runs.csv row: its grain (regular or elliptic factor), mu_pw, then the
+    parameters where it differs from ``base`` (:func:`base_columns`), e.g. "ef 1.5, mu_pw 0.8, H 40"."""
+    grain = "regular" if row["shape"] == "regular" else f"ef {row['elliptic_factor']:g}"
+    others = [f"{symbol} {row[column]:g}" for symbol, column in (("θ", "angle_deg"), ("H", "height"),
+                                                                 ("g", "gravity"), ("ρ_p", "density"))
+              if row[column] != base[column]]
+    return ", ".join([grain, f"μ_pw {row['mu_pw']:g}", *others])
+
+
+def run_order(row):
+    """Sort key of runs.csv rows for tables: shape, elliptic factor, theta, H, g, rho_p, then mu_pw."""
+    return (row["shape"], row["elliptic_factor"], row["angle_deg"], row["height"], row["gravity"], row["density"],
+            row["mu_pw"])
+
+
 def write_configs(preset, directory):
     """Write the preset's TOML files into ``directory``; returns their paths."""
     directory = Path(directory)

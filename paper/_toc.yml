@@ -4,4 +4,5 @@ chapters:
   - file: method
   - file: results
   - file: comparison
+  - file: runs
   - file: tradeoff

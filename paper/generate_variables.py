@@ -1,5 +1,5 @@
 """Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
-scaling.md, quick.md, shear_definitions.md, elliptic_factors.md.
+scaling.md, quick.md, shear_definitions.md, elliptic_factors.md, runs.md.
 
     python paper/generate_variables.py
 
@@ -30,7 +30,7 @@ from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HST
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
-from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows  # noqa: E402
+from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows, run_label, run_order  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
 from granular_slip.presets import SOLVER_PRESETS, measured_setting  # noqa: E402
@@ -519,6 +519,24 @@ def elliptic_factors_markdown(table, factors):
     return "\n".join(lines) + "\n" + closest + _few_points_note([entry["n_points"] for entry in fitted.values()])
 
 
+def runs_markdown(rows, base):
+    """Every finished run of the preset: its verdict and wall values, one row each."""
+    lines = ["| run | flow [s] | steady (velocity drift) | mean velocity [m/s] | v<sub>slip</sub>/(γ̇<sub>w</sub> d) "
+             "| r = μ<sub>w</sub>/μ<sub>pw</sub> | I<sub>w</sub> | flow excess | v<sub>rolling</sub>/v<sub>sliding</sub> "
+             "| at the Coulomb limit | wall s |", "|" + "---|" * 11]
+    for row in sorted(rows, key=run_order):
+        verdict = "yes" if row["steady"] is True else "no"
+        verdict += "" if row["flowing"] is True else ", not flowing"
+        excess = row["flow_rate"] / row["flow_rate_no_slip"] - 1 if row["flow_rate_no_slip"] > 0 else None
+        rolling = row["v_rolling"] / row["v_sliding"] if row["v_sliding"] != 0 else None
+        lines.append(f"| {run_label(row, base)} | {number(row['duration'])} | {verdict} ({row['velocity_drift']:.1%}) "
+                     f"| {row['mean_velocity']:.3f} | {number(row['slip_number'])} | {number(wall_ratio(row))} "
+                     f"| {number(row['inertial_number_wall'])} | {NOT_AVAILABLE if excess is None else f'{excess:.1%}'} "
+                     f"| {number(rolling, 2)} "
+                     f"| {number(row['wall_sliding_fraction'], 2)} | {number(row['wall_seconds'], 4)} |")
+    return "\n".join(lines) + "\n"
+
+
 def _few_points_note(counts):
     """A warning under a table of fits when one rests on fewer than FEW_POINTS runs ('' otherwise)."""
     few = sorted({n for n in counts if n < FEW_POINTS})
@@ -580,6 +598,7 @@ def main():
     rows, base = read_rows(paths.runs_csv()), base_columns(paths.preset())
     _write(paths.GENERATED / "shear_definitions.md", shear_definitions_markdown(rows, base["elliptic_factor"]))
     _write(paths.GENERATED / "scaling.md", scaling_markdown(rows, base))
+    _write(paths.GENERATED / "runs.md", runs_markdown(rows, base))
     return 0
 
 
