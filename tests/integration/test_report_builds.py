@@ -39,13 +39,13 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     finally:
         sys.path.pop(0)
     from granular_slip.analysis.fit import fit_table
-    from granular_slip.campaign import read_rows
+    from granular_slip.campaign import base_columns, read_rows, run_label
 
     paths = generate_variables.paths
     table = fit_table(paths.DATA, paths.preset())
     assert variables["preset"] == paths.preset()
     assert variables["n_runs"] == str(len(read_rows(paths.runs_csv())))
-    pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison")}
+    pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison", "runs")}
     for shape in ("elongated", "regular"):
         entry = table.get(shape)
         fitted = entry is not None and entry["A"] is not None
@@ -62,6 +62,10 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     steady = [row for row in read_rows(paths.runs_csv()) if row["steady"] is True and row["flowing"] is True]
     with_profiles = [row for row in steady if paths.profile_npz(row["name"]).exists()]
     assert len(variables["raw"]["shear_exponents"]) == len(with_profiles)
+    base = base_columns(paths.preset())
+    assert all(f"{run_label(row, base)} | {generate_variables.number(row['duration'])} |"
+               in (ROOT / "paper" / "_generated" / "runs.md").read_text() for row in read_rows(paths.runs_csv()))
+    assert all(run_label(row, base) in pages["runs"] for row in read_rows(paths.runs_csv()))
     failures = read_rows(paths.processed() / "failures.csv")
     assert variables["n_failed"] == str(len(failures))
     assert all(row["name"] in pages["comparison"] and row["reason"] in pages["comparison"] for row in failures)
