@@ -14,7 +14,7 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.hstop import fit_hstop, hstop_height, read_hstop
+from granular_slip.analysis.hstop import far_above_length, fit_hstop, fit_hstop_asymptote, hstop_height, read_hstop
 
 STEM = "fig1_hstop"
 
@@ -58,13 +58,21 @@ def _draw_fit(axis, bracketed):
     """Draw the fitted law through the bracketed points; returns a note on the fit."""
     if len(bracketed) < 3:
         return f"no fit ({len(bracketed)} bracketed angles, 3 needed)"
+    angles, heights = [p.angle_deg for p in bracketed], [p.h_stop for p in bracketed]
     try:
-        fit = fit_hstop([p.angle_deg for p in bracketed], [p.h_stop for p in bracketed])
+        fit = fit_hstop(angles, heights)
     except ValueError as exc:
         return f"no fit: {exc}"
-    lo = max(fit.theta1_deg + 1e-3, min(p.angle_deg for p in bracketed) - 1.0)
-    hi = min(fit.theta2_deg, max(p.angle_deg for p in bracketed) + 1.0)  # the law where it was measured
+    lo = max(fit.theta1_deg + 1e-3, min(angles) - 1.0)
+    hi = min(fit.theta2_deg, max(angles) + 1.0)  # the law where it was measured
     theta = np.linspace(lo, hi, 200)
+    if far_above_length(fit, heights):  # only theta1 and c = (tan theta2 - tan theta1) L are fixed
+        tail = fit_hstop_asymptote(angles, heights)
+        theta = theta[theta > tail.theta1_deg + 1e-3]
+        axis.plot(theta, tail.c / (np.tan(np.radians(theta)) - np.tan(np.radians(tail.theta1_deg))), "-",
+                  color="C0", label=rf"fit $h \gg L$: $\theta_1$={tail.theta1_deg:.1f}°, c={tail.c:.3g} d")
+        return (rf"fit tan θ = tan θ1 + c/h (every point at h ≫ L d), 95 % intervals: "
+                rf"θ1 [{tail.theta1_ci[0]:.1f}, {tail.theta1_ci[1]:.1f}]°, c [{tail.c_ci[0]:.2g}, {tail.c_ci[1]:.2g}] d")
     axis.plot(theta, hstop_height(theta, fit.theta1_deg, fit.theta2_deg, fit.length), "-", color="C0",
               label=rf"fit: $\theta_1$={fit.theta1_deg:.1f}°, $\theta_2$={fit.theta2_deg:.1f}°, L={fit.length:.2g}")
     return (rf"fit, 95 % intervals: θ1 [{fit.theta1_ci[0]:.1f}, {fit.theta1_ci[1]:.1f}]°, "

@@ -26,7 +26,8 @@ from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS
                                         exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
                                         wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
-                                          MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, fit_hstop, read_hstop)
+                                          MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
+                                          fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -189,14 +190,22 @@ def _hstop_variables():
     bracketed = [p for p in points if p.bracketed]
     out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
     if len(bracketed) >= MIN_FIT_POINTS:
+        angles, heights = [p.angle_deg for p in bracketed], [p.h_stop for p in bracketed]
         try:
-            fit = fit_hstop([p.angle_deg for p in bracketed], [p.h_stop for p in bracketed])
+            fit = fit_hstop(angles, heights)
         except ValueError as exc:
             out["hstop_fit"] = f"no fit ({exc})"
         else:
             out["hstop_fit"] = (f"θ₁ = {number(fit.theta1_deg)}° {interval(fit.theta1_ci)}, "
                                 f"θ₂ = {number(fit.theta2_deg)}° {interval(fit.theta2_ci)}, "
                                 f"L = {number(fit.length)} d {interval(fit.length_ci)}")
+            if far_above_length(fit, heights):
+                tail = fit_hstop_asymptote(angles, heights)
+                out["hstop_fit"] = (f"every point lies in the h ≫ L d regime (the three-parameter fit gives "
+                                    f"L = {number(fit.length)} d {interval(fit.length_ci)}), where the law is "
+                                    f"tan θ = tan θ₁ + c/h and only θ₁ and c = (tan θ₂ − tan θ₁) L are fixed: "
+                                    f"θ₁ = {number(tail.theta1_deg)}° {interval(tail.theta1_ci)}, "
+                                    f"c = {number(tail.c)} d {interval(tail.c_ci)}")
     return out, bool(points)
 
 

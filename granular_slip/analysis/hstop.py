@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.optimize import OptimizeWarning, curve_fit
+from scipy.stats import linregress
 from scipy.stats import t as student_t
 from tqdm import tqdm
 
@@ -532,17 +533,7 @@ def fit_hstop(angles_deg, h_stop_over_d):
         heights not finite and > 0, or points that do not determine the law
         (the least squares does not converge).
     """
-    angles = np.asarray(angles_deg, dtype=np.float64)
-    heights = np.asarray(h_stop_over_d, dtype=np.float64)
-    if angles.ndim != 1 or heights.shape != angles.shape:
-        raise ValueError(f"fit_hstop: angles and heights must be 1-D of one length, got shapes "
-                         f"{angles.shape} and {heights.shape}")
-    if angles.shape[0] < 3:
-        raise ValueError(f"fit_hstop: at least 3 points are needed to fit theta1, theta2, L, got {angles.shape[0]}")
-    if not np.all(np.isfinite(angles) & (angles > 0) & (angles < 90)):
-        raise ValueError(f"fit_hstop: angles must be in (0, 90) degrees, got {angles.tolist()}")
-    if not np.all(np.isfinite(heights) & (heights > 0)):
-        raise ValueError(f"fit_hstop: h_stop / d must be finite and > 0, got {heights.tolist()}")
+    angles, heights = _fit_points("fit_hstop", angles_deg, h_stop_over_d, "theta1, theta2, L")
     tan = np.tan(np.radians(angles))
     start = _scan(heights, tan)
     with warnings.catch_warnings():
@@ -565,6 +556,105 @@ def fit_hstop(angles_deg, h_stop_over_d):
                     residuals=tan - hstop_law(heights, theta1, theta2, length), n_points=int(angles.shape[0]),
                     method=f"least squares on tan(theta) (scipy curve_fit); {CONFIDENCE:.0%} intervals from the "
                            f"covariance, Student t with {dof} degrees of freedom")
+
+
+def far_above_length(fit, h_stop_over_d):
+    """Whether every point of a :func:`fit_hstop` lies in the h >> L d regime, where only theta1 and
+    (tan theta2 - tan theta1) L are fixed (:func:`fit_hstop_asymptote`): L below a tenth of the
+    smallest h_stop, or its interval reaching 0 or unknown.
+
+    Parameters
+    ----------
+    fit : HStopFit
+    h_stop_over_d : array_like of shape (n_points,)
+        The fitted points' h_stop / d.
+
+    Returns
+    -------
+    bool
+    """
+    low = fit.length_ci[0]
+    return bool(fit.length < 0.1 * float(np.min(h_stop_over_d)) or not np.isfinite(low) or low <= 0)
+
+
+def _fit_points(caller, angles_deg, h_stop_over_d, parameters):
+    """The points of an h_stop fit as float arrays, checked: 1-D of one length, at least as many as
+    ``parameters`` (their names, comma-separated), angles in (0, 90), heights finite and > 0."""
+    angles = np.asarray(angles_deg, dtype=np.float64)
+    heights = np.asarray(h_stop_over_d, dtype=np.float64)
+    if angles.ndim != 1 or heights.shape != angles.shape:
+        raise ValueError(f"{caller}: angles and heights must be 1-D of one length, got shapes "
+                         f"{angles.shape} and {heights.shape}")
+    needed = len(parameters.split(","))
+    if angles.shape[0] < needed:
+        raise ValueError(f"{caller}: at least {needed} points are needed to fit {parameters}, got {angles.shape[0]}")
+    if not np.all(np.isfinite(angles) & (angles > 0) & (angles < 90)):
+        raise ValueError(f"{caller}: angles must be in (0, 90) degrees, got {angles.tolist()}")
+    if not np.all(np.isfinite(heights) & (heights > 0)):
+        raise ValueError(f"{caller}: h_stop / d must be finite and > 0, got {heights.tolist()}")
+    return angles, heights
+
+
+@dataclass(frozen=True)
+class HStopAsymptote:
+    """The h_stop law where every point lies far above L: tan theta = tan theta1 + c / h.
+
+    For h >> L d the law tends to tan theta1 + (tan theta2 - tan theta1) L / h, so such points fix
+    theta1 and the product c = (tan theta2 - tan theta1) L, not theta2 and L apart.
+
+    Attributes
+    ----------
+    theta1_deg : float
+        [degrees].
+    c : float
+        (tan theta2 - tan theta1) L [diameters].
+    theta1_ci, c_ci : ndarray of shape (2,)
+        95 % intervals (Student t with n - 2 degrees of freedom); NaN with 2 points.
+    n_points : int
+    method : str
+    """
+
+    theta1_deg: float
+    c: float
+    theta1_ci: np.ndarray
+    c_ci: np.ndarray
+    n_points: int
+    method: str
+
+
+def fit_hstop_asymptote(angles_deg, h_stop_over_d):
+    """Fit tan theta = tan theta1 + c / h by linear least squares on tan theta against 1 / h.
+
+    Parameters
+    ----------
+    angles_deg : array_like of shape (n_points,)
+        Inclinations [degrees], in (0, 90).
+    h_stop_over_d : array_like of shape (n_points,)
+        h_stop / d at those angles, finite and > 0, not all equal.
+
+    Returns
+    -------
+    HStopAsymptote
+
+    Raises
+    ------
+    ValueError
+        Fewer than 2 points, bad values as for :func:`fit_hstop`, or heights all equal.
+    """
+    angles, heights = _fit_points("fit_hstop_asymptote", angles_deg, h_stop_over_d, "tan theta1, c")
+    if np.ptp(heights) == 0:
+        raise ValueError(f"fit_hstop_asymptote: the heights must not all be equal, got {heights.tolist()}")
+    result = linregress(1.0 / heights, np.tan(np.radians(angles)))
+    dof = angles.shape[0] - 2
+    quantile = student_t.ppf(0.5 + CONFIDENCE / 2, dof) if dof > 0 else np.nan
+    tan1 = np.array([result.intercept - quantile * result.intercept_stderr,
+                     result.intercept + quantile * result.intercept_stderr])
+    return HStopAsymptote(theta1_deg=float(np.degrees(np.arctan(result.intercept))), c=float(result.slope),
+                          theta1_ci=np.degrees(np.arctan(tan1)),
+                          c_ci=np.array([result.slope - quantile * result.stderr, result.slope + quantile * result.stderr]),
+                          n_points=int(angles.shape[0]),
+                          method=f"linear least squares of tan(theta) on d/h (scipy linregress); {CONFIDENCE:.0%} "
+                                 f"intervals, Student t with {dof} degrees of freedom")
 
 
 def _scan(heights, tan):

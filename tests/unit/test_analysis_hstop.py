@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import hstop as module_under_test
-from granular_slip.analysis.hstop import (HSTOP_BASE, VERDICT_WINDOW, Bisection, Trial, fit_hstop, flow_verdict,
+from granular_slip.analysis.hstop import (HSTOP_BASE, VERDICT_WINDOW, Bisection, Trial, fit_hstop,
+                                          fit_hstop_asymptote, flow_verdict,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
                                           write_hstop)
 from granular_slip.config import RunConfig
@@ -130,6 +131,27 @@ def test_fit_with_noise_has_intervals_and_three_points_none():
     # three points close together at small angles cannot fix theta2
     with pytest.raises(ValueError, match="do not determine theta1, theta2, L"):
         fit_hstop(angles[:3], heights[:3])
+
+
+def test_the_asymptote_fixes_theta1_and_the_product_where_every_point_lies_far_above_l():
+    # h from 50 L to 500 L: tan theta = tan theta1 + c / (h + L) = tan theta1 + c x - c L x^2 + ...
+    # with x = 1 / h; the best line through x^2 over [x1, x2] has a slope of about x1 + x2, so the
+    # fitted c is low by about L (1 / h_min + 1 / h_max) = 2.2 %
+    tan1, tan2 = math.tan(math.radians(THETA1)), math.tan(math.radians(THETA2))
+    heights = LENGTH * np.geomspace(50.0, 500.0, 7)
+    angles = np.degrees(np.arctan(hstop_law(heights, THETA1, THETA2, LENGTH)))
+    fit = fit_hstop_asymptote(angles, heights)
+    assert fit.theta1_deg == pytest.approx(THETA1, abs=0.02)
+    assert fit.c == pytest.approx((tan2 - tan1) * LENGTH * (1 - 0.022), rel=0.005)
+    assert fit.theta1_ci[0] < fit.theta1_deg < fit.theta1_ci[1] and fit.c_ci[0] < fit.c < fit.c_ci[1]
+    exact = fit_hstop_asymptote(np.degrees(np.arctan(tan1 + 2.0 / heights)), heights)
+    assert (exact.theta1_deg, exact.c) == (pytest.approx(THETA1, abs=1e-9), pytest.approx(2.0, rel=1e-9))
+    two = fit_hstop_asymptote(angles[:2], heights[:2])
+    assert np.isnan(two.theta1_ci).all() and np.isnan(two.c_ci).all()
+    with pytest.raises(ValueError, match="must not all be equal"):
+        fit_hstop_asymptote([25.0, 26.0], [10.0, 10.0])
+    with pytest.raises(ValueError, match="at least 2 points are needed to fit tan theta1, c"):
+        fit_hstop_asymptote([25.0], [10.0])
 
 
 @pytest.mark.parametrize("angles, heights, message", [
