@@ -41,7 +41,7 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, checkpoint_path, run_chute
+from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path, run_chute
 from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.io.runfile import RunFileError, load_run
 from granular_slip.simulation import SimulationError
@@ -337,12 +337,14 @@ def lengthened(config, windows):
 
 
 def _resume_point(chain, run_path):
-    """Index in ``chain`` (a configuration and its lengthenings) of the one the run file at
-    ``run_path`` continues: that of its checkpoint, else of the complete file, else 0."""
-    saved = checkpoint_path(run_path)
-    if saved.exists():
-        toml = load_checkpoint(saved)["config_toml"]
-        return next((k for k, config in enumerate(chain) if config.to_toml() == toml), 0)
+    """Index in ``chain`` (a configuration and its lengthenings) of the one the run at ``run_path``
+    continues: that of its checkpoint, else of its end state, else of its complete file (made
+    before end states were kept), else 0; None when its checkpoint or end state belongs to another
+    configuration (an earlier version of the preset: the run starts over)."""
+    for saved in (checkpoint_path(run_path), end_state_path(run_path)):
+        if saved.exists():
+            toml = load_checkpoint(saved)["config_toml"]
+            return next((k for k, config in enumerate(chain) if config.to_toml() == toml), None)
     try:
         run = load_run(run_path)
     except RunFileError:
@@ -365,7 +367,9 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
             return None
         try:
             k = _resume_point(chain, run_path)
-            summary = run_chute(chain[k], run_path, resume=True, progress=False)
+            fresh = k is None
+            k = 0 if fresh else k
+            summary = run_chute(chain[k], run_path, resume=not fresh, progress=False)
             while k < max_extensions and summary["flowing"] and not _steady(summary, velocity_drift_bound):
                 k += 1
                 summary = run_chute(chain[k], run_path, resume=True, progress=False)

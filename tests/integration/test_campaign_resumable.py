@@ -192,3 +192,21 @@ def test_the_status_says_where_each_run_stands(monkeypatch, tmp_path):
                         [{"name": second, "run_id": campaign.preset_configs("tiny")[second].run_id(), "reason": "x"}],
                         campaign.FAILURE_COLUMNS)
     assert states()[second] == "failed"
+
+
+def test_a_run_left_by_another_version_of_the_preset_starts_over(tiny_preset, tmp_path):
+    # its end state (or checkpoint) belongs to a configuration the preset no longer has
+    from granular_slip.chute_run import end_state_path, run_chute
+    from granular_slip.config import RunConfig
+
+    first = sorted(campaign.preset_configs(tiny_preset))[0]
+    config = campaign.preset_configs(tiny_preset)[first]
+    run_path = tmp_path / "runs" / tiny_preset / f"{first}.h5"
+    run_path.parent.mkdir(parents=True)
+    data = config.to_dict()
+    run_chute(RunConfig.from_dict({**data, "run": {**data["run"], "seed": 7}}), str(run_path))
+    assert end_state_path(run_path).exists()
+    assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False, only=[first]) == [first]
+    (row,) = read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")
+    direct = run_chute(config, str(tmp_path / "direct.h5"))
+    assert (row["run_id"], row["slip_number"], row["steps"]) == (config.run_id(), direct["slip_number"], direct["steps"])
