@@ -41,9 +41,10 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path, run_chute
+from granular_slip.chute_run import (PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path, run_chute,
+                                     saved_flow_time)
 from granular_slip.io.checkpoint import load_checkpoint
-from granular_slip.io.runfile import RunFileError, load_run
+from granular_slip.io.runfile import RunFileError, read_run_header
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
@@ -346,12 +347,12 @@ def _resume_point(chain, run_path):
             toml = load_checkpoint(saved)["config_toml"]
             return next((k for k, config in enumerate(chain) if config.to_toml() == toml), None)
     try:
-        run = load_run(run_path)
+        header = read_run_header(run_path)
     except RunFileError:
         return 0
-    if run.provenance.get("status") != "complete":
+    if header.provenance.get("status") != "complete":
         return 0
-    return next((k for k, config in enumerate(chain) if config.run_id() == run.run_id), 0)
+    return next((k for k, config in enumerate(chain) if config.run_id() == header.run_id), 0)
 
 
 def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_extensions):
@@ -499,9 +500,7 @@ def campaign_status(preset, *, root):
         saved = checkpoint_path(run_path)
         flow_time = row["duration"] if row else math.nan
         if saved.exists():
-            record = load_checkpoint(saved)
-            flow_time = (0.0 if record["phase"] == "settle"
-                         else config.dt() * (record["sim_step_count"] - record["tilt_step"]))
+            flow_time = saved_flow_time(load_checkpoint(saved), config.dt())
         if name in failed:
             state = "failed"
         elif row is not None and _recorded(out_dir, name, config, spec.max_extensions):

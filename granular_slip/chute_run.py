@@ -297,13 +297,31 @@ class ChuteRun:
             section["run"] = {k: v for k, v in section["run"].items() if k not in EXTENDABLE_KEYS}
         if mine != theirs:
             raise ValueError(f"{saved}: the saved state belongs to another configuration")
-        done = 0 if state["phase"] == "settle" else self.sim.dt * (state["sim_step_count"] - state["tilt_step"])
+        done = saved_flow_time(state, self.sim.dt)
         window_start = self.config.run.duration - self.config.run.averaging_window
         if window_start < done:
             raise ValueError(
                 f"{saved}: cannot extend this run: its saved state is {done:.6g} s into the flow, "
                 f"after the start of the new averaging window at {window_start:.6g} s; "
                 "run.duration - run.averaging_window must be at least the flow time already done")
+
+
+def saved_flow_time(state, dt):
+    """The flow time of a checkpoint or end state: 0 before the tilt, else the steps since it.
+
+    Parameters
+    ----------
+    state : mapping
+        A record of :func:`granular_slip.io.checkpoint.load_checkpoint` of a chute run.
+    dt : float
+        The run's time step [s].
+
+    Returns
+    -------
+    float
+        Flow time [s].
+    """
+    return 0.0 if state["phase"] == "settle" else dt * (state["sim_step_count"] - state["tilt_step"])
 
 
 def checkpoint_path(path):

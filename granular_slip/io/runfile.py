@@ -78,8 +78,8 @@ class RunFileError(ValueError):
 
 
 @dataclass(frozen=True, kw_only=True)
-class Run:
-    """The content of a run file, as returned by `load_run`.
+class RunHeader:
+    """The identity of a run file, as returned by `read_run_header`.
 
     Attributes
     ----------
@@ -89,7 +89,30 @@ class Run:
     config_toml : str
         The configuration text, verbatim.
     provenance : dict
-        Package version, git commit, seed, platform, versions, creation time, wall time [s].
+        Package version, git commit, seed, platform, versions, creation time, wall time [s],
+        and the run's status.
+    """
+
+    path: Path
+    schema_version: int
+    run_id: str
+    config_toml: str
+    provenance: dict
+
+    @property
+    def config(self):
+        """The parsed configuration, a `RunConfig`."""
+        return RunConfig.from_toml(self.config_toml)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Run(RunHeader):
+    """The content of a run file, as returned by `load_run`.
+
+    The `RunHeader` fields (identity and configuration), and:
+
+    Attributes
+    ----------
     series : dict of str to ndarray of shape (n_samples,)
         Time series, among them "time" [s].
     frames : tuple of Frame
@@ -101,21 +124,11 @@ class Run:
         "profiles/<name>", "wall/<name>".
     """
 
-    path: Path
-    schema_version: int
-    run_id: str
-    config_toml: str
-    provenance: dict
     series: dict
     frames: tuple
     profiles: dict | None
     wall: dict | None
     units: dict
-
-    @property
-    def config(self):
-        """The parsed configuration, a `RunConfig`."""
-        return RunConfig.from_toml(self.config_toml)
 
 
 def collect_provenance(*, seed, wall_time_s):
@@ -250,6 +263,31 @@ def load_run(path):
         If the file is missing, truncated or corrupt, not a granular_slip run
         file, or of a schema version newer than `SCHEMA_VERSION`.
     """
+    return _open(path, _read)
+
+
+def read_run_header(path):
+    """Read a run file's identity (run_id, configuration and provenance) without its snapshots,
+    series or profiles: a few kilobytes of a file that may hold hundreds of megabytes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    RunHeader
+
+    Raises
+    ------
+    RunFileError
+        As `load_run`.
+    """
+    return _open(path, lambda path, file: RunHeader(**_header_fields(path, file)))
+
+
+def _open(path, reader):
+    """``reader(path, file)`` of the checked, open run file at ``path``; RunFileError otherwise."""
     path = Path(path)
     if not path.is_file():
         raise RunFileError(f"{path}: no such run file")
@@ -257,12 +295,22 @@ def load_run(path):
         with h5py.File(path, "r") as file:
             check_header(path, file, expected_format=FORMAT, supported_version=SCHEMA_VERSION,
                          kind="run file", error=RunFileError)
-            return _read(path, file)
+            return reader(path, file)
     except RunFileError:
         raise
     except (OSError, KeyError, ValueError) as exc:
         reason = " ".join(str(exc).split())
         raise RunFileError(f"{path}: unreadable or corrupt run file ({reason})") from exc
+
+
+def _header_fields(path, file):
+    return dict(
+        path=path,
+        schema_version=int(file.attrs["schema_version"]),
+        run_id=file.attrs["run_id"],
+        config_toml=file["config"].attrs["toml"],
+        provenance={key: _python(value) for key, value in file["provenance"].attrs.items()},
+    )
 
 
 def _read(path, file):
@@ -293,11 +341,7 @@ def _read(path, file):
                 groups[group][name] = dataset[()] if dataset.ndim == 0 else dataset[...]
                 units[f"{group}/{name}"] = dataset.attrs["units"]
     return Run(
-        path=path,
-        schema_version=int(file.attrs["schema_version"]),
-        run_id=file.attrs["run_id"],
-        config_toml=file["config"].attrs["toml"],
-        provenance={key: _python(value) for key, value in file["provenance"].attrs.items()},
+        **_header_fields(path, file),
         series=groups["series"],
         frames=frames,
         profiles=groups.get("profiles"),

@@ -1,11 +1,12 @@
-"""Missing, truncated, corrupt, foreign and too-new files are a one-line RunFileError naming the file."""
+"""Missing, truncated, corrupt, foreign and too-new files are a one-line RunFileError naming the file,
+from the whole-file reader and from the header reader alike."""
 import h5py
 import numpy as np
 import pytest
 from _io_frames import synthetic_frames
 
 from granular_slip.io.checkpoint import save_checkpoint
-from granular_slip.io.runfile import FORMAT, SCHEMA_VERSION, RunFileError, load_run, write_run
+from granular_slip.io.runfile import FORMAT, SCHEMA_VERSION, RunFileError, load_run, read_run_header, write_run
 
 
 @pytest.fixture
@@ -17,13 +18,14 @@ def run_path(tmp_path):
     return path
 
 
-def assert_rejected(path, *fragments):
-    with pytest.raises(RunFileError) as exc_info:
-        load_run(path)
-    message = str(exc_info.value)
-    assert "\n" not in message and str(path) in message
-    for fragment in fragments:
-        assert fragment in message
+def assert_rejected(path, *fragments, readers=(load_run, read_run_header)):
+    for reader in readers:
+        with pytest.raises(RunFileError) as exc_info:
+            reader(path)
+        message = str(exc_info.value)
+        assert "\n" not in message and str(path) in message, reader.__name__
+        for fragment in fragments:
+            assert fragment in message, reader.__name__
 
 
 def test_missing_file(tmp_path):
@@ -65,4 +67,5 @@ def test_newer_schema_version(run_path):
 def test_right_header_but_missing_content(run_path):
     with h5py.File(run_path, "r+") as file:
         del file["shapes/masses"]
-    assert_rejected(run_path, "corrupt")
+    assert_rejected(run_path, "corrupt", readers=(load_run,))
+    assert read_run_header(run_path).run_id == "0123456789ab"  # the header reader never reads the shapes

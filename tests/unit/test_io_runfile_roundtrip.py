@@ -8,7 +8,7 @@ import pytest
 from _io_frames import synthetic_frames
 
 from granular_slip.config import load_config
-from granular_slip.io.runfile import FORMAT, SCHEMA_VERSION, collect_provenance, load_run, write_run
+from granular_slip.io.runfile import FORMAT, SCHEMA_VERSION, collect_provenance, load_run, read_run_header, write_run
 
 CONFIGS = Path(__file__).resolve().parents[2] / "data" / "configs"
 
@@ -55,6 +55,13 @@ def test_round_trip_is_exact(tmp_path, periodic):
         assert np.array_equal(run.profiles[name], values) and run.units[f"profiles/{name}"] == units
     assert run.wall == {name: value for name, (value, _) in wall.items()}
     assert run.units["wall/mu_w"] == "1"
+
+
+def test_header_is_the_whole_file_identity(tmp_path):
+    config, text, provenance, _ = write_example(tmp_path / "run.h5", synthetic_frames(2))
+    run, header = load_run(tmp_path / "run.h5"), read_run_header(tmp_path / "run.h5")
+    assert dataclasses.asdict(header) == {field.name: getattr(run, field.name) for field in dataclasses.fields(header)}
+    assert header.run_id == config.run_id() and header.config_toml == text and header.provenance == provenance
 
 
 def test_profiles_and_wall_may_be_absent(tmp_path):
