@@ -15,7 +15,7 @@ ALERT = 0.05 * D
 # Rounding of a separation computed from world coordinates of size <= 1e3 d is
 # ~1e-13 d; 1e-9 d leaves room for the detector's flip tolerance (1e-9 x the
 # largest bounding radius, < 2 d here) while failing on any geometric error.
-TOL = 2e-9 * D
+TOL = 1e-9 * D
 # Pairs the oracle finds within this of touching are measure-zero contacts
 # where the sign of the separation is a matter of rounding: skipped.
 BAND = 1e-9 * D
@@ -105,7 +105,7 @@ def test_separation_sign_is_overlap(random_pairs):
 def test_penetration_is_minimum_translation_distance(random_pairs):
     for c in random_pairs["cases"]:
         if c["overlap"]:
-            assert c["separation"] == pytest.approx(c["oracle"], abs=1e-9 * D), c
+            assert c["separation"] == pytest.approx(c["oracle"], abs=TOL), c
 
 
 def test_separation_is_a_lower_bound_of_distance(random_pairs):
@@ -116,7 +116,7 @@ def test_separation_is_a_lower_bound_of_distance(random_pairs):
             if not c["vertex_vertex"]:
                 # nearest features vertex-face or face-face: the separating axis is exact
                 face_cases += 1
-                assert c["separation"] == pytest.approx(c["oracle"], abs=1e-9 * D), c
+                assert c["separation"] == pytest.approx(c["oracle"], abs=TOL), c
     assert face_cases > 500
 
 

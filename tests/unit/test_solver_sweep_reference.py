@@ -1,7 +1,7 @@
 """The compiled Gauss-Seidel sweep equals the plain NumPy sweep on a real contact network."""
 import numpy as np
 
-from granular_slip import Simulation, SolverSettings
+from granular_slip import Simulation
 from granular_slip.solver import _nlgs, reference
 from tests.conftest import deposit_scene
 
