@@ -1,5 +1,5 @@
 """Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
-scaling.md, quick.md, shear_definitions.md, elliptic_factors.md, runs.md.
+scaling.md, quick.md, shear_definitions.md, elliptic_factors.md, runs.md, variations.md.
 
     python paper/generate_variables.py
 
@@ -24,7 +24,7 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
                                         exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
-                                        wall_ratio)
+                                        slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
                                           fit_hstop_asymptote, read_hstop)
@@ -528,6 +528,35 @@ def elliptic_factors_markdown(table, factors):
     return "\n".join(lines) + "\n" + closest + _few_points_note([entry["n_points"] for entry in fitted.values()])
 
 
+def variations_markdown(rows, base, table):
+    """Do the runs at other θ, H, g and ρ_p fall on the master curve of the base grain? Each fitted run
+    of the base shape and factor that differs from the base case in more than μ_pw, beside the fit's
+    value at its r, and the scatter of the μ_pw runs about the same fit for scale."""
+    entry = table.get(base["shape"])
+    if entry is None or entry["A"] is None:
+        return "```{note}\nNo fit of the base grain yet.\n```\n"
+    fitted = partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]
+    varied = ("angle_deg", "height", "gravity", "density")
+    others = [row for row in fitted if any(row[column] != base[column] for column in varied)]
+    if not others:
+        return "```{note}\nNo fitted run of the base grain at another θ, H, g or ρ_p yet.\n```\n"
+
+    def residual(row):
+        return row["slip_number"] / slip_law(wall_ratio(row), entry["A"], entry["B"]) - 1
+
+    lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r | relative residual |",
+             "|---|---|---|---|---|"]
+    for row in sorted(others, key=run_order):
+        ratio = wall_ratio(row)
+        lines.append(f"| {run_label(row, base)} | {number(ratio)} | {number(row['slip_number'])} "
+                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {residual(row):+.0%} |")
+    series = [residual(row) for row in fitted if row not in others]
+    scale = (f"The {len(series)} runs that vary only μ<sub>pw</sub> scatter about the same fit by "
+             f"{min(series):+.0%} to {max(series):+.0%} (rms {math.sqrt(np.mean(np.square(series))):.0%}).")
+    return (f"Fit: the {base['shape']} grain's ({len(fitted)} runs, the ones below included).\n\n"
+            + "\n".join(lines) + "\n\n" + scale + "\n")
+
+
 def runs_markdown(rows, base):
     """Every finished run of the preset: its verdict and wall values, one row each."""
     lines = ["| run | flow [s] | steady (velocity drift) | mean velocity [m/s] | v<sub>slip</sub>/(γ̇<sub>w</sub> d) "
@@ -608,6 +637,7 @@ def main():
     _write(paths.GENERATED / "shear_definitions.md", shear_definitions_markdown(rows, base["elliptic_factor"]))
     _write(paths.GENERATED / "scaling.md", scaling_markdown(rows, base))
     _write(paths.GENERATED / "runs.md", runs_markdown(rows, base))
+    _write(paths.GENERATED / "variations.md", variations_markdown(rows, base, raw["fits"]))
     return 0
 
 
