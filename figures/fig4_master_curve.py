@@ -7,7 +7,8 @@ not flowing, or outside 0 < mu_w / mu_pw < 1), drawn where they can be. Solid
 lines: our fits A (r / (1 - r))^B (granular_slip.analysis.fit.fit_table, 95 %
 bootstrap intervals in the legend); dashed: the letter's A = 2.2, B = 0.42
 (elongated) and A = 4.23, B = 0.33 (regular). Lower panel: relative residuals
-of the fitted points.
+of the fitted points. Error bars: one standard error of each run's slip number
+by batch means (runs.csv ``slip_number_sem``; the fits do not weight by it).
 """
 import math
 import sys
@@ -41,16 +42,19 @@ def main():
                       if exclusion_reason(row) is None]
             x = np.array([wall_ratio(row) for row in fitted])
             y = np.array([row["slip_number"] for row in fitted])
+            error = np.array([row.get("slip_number_sem", math.nan) for row in fitted], dtype=float)
             face = colour if shape == "elongated" else "none"
             name = shape if shape == "regular" else f"elongated ef {entry['elliptic_factor']:g}"
-            curve.plot(x, y, marker, color=colour, mfc=face, linestyle="none", label=f"{name} ({len(x)} runs)")
+            curve.errorbar(x, y, yerr=error, fmt=marker, color=colour, mfc=face, elinewidth=0.5, capsize=0,
+                           label=f"{name} ({len(x)} runs)")
             if entry["A"] is None:
                 continue
             main_fit = key == shape
             curve.plot(ratio, slip_law(ratio, entry["A"], entry["B"]), "-" if main_fit else ":", color=colour,
                        linewidth=1.0 if main_fit else 0.7, label=_fit_label(entry, main_fit))
             fit = slip_law(x, entry["A"], entry["B"])
-            residual.plot(x, (y - fit) / fit, marker, color=colour, mfc=face, linestyle="none")
+            residual.errorbar(x, (y - fit) / fit, yerr=error / fit, fmt=marker, color=colour, mfc=face,
+                              elinewidth=0.5, capsize=0)
         A, B = LETTER_SLIP_LAWS[shape]
         curve.plot(ratio, slip_law(ratio, A, B), "--", color=colour, linewidth=0.8,
                    label=f"letter: A={A:g} B={B:g}")

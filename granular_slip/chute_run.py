@@ -344,6 +344,11 @@ def bed_height_from_profile(profiles):
     return float(np.sum(phi) * width / bulk_solid_fraction(y, phi))
 
 
+#: Consecutive batches of the averaging window's frames (equal up to one frame) whose slip numbers
+#: give the standard error of the window's slip number by batch means (``slip_number_sem``).
+SLIP_BATCHES = 5
+
+
 def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost):
     """Wall scalars, steady verdict and cost of a finished run, as a flat dict.
 
@@ -351,6 +356,10 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     series (the impulses of every step), not from the window's frames: the frames sample one
     step in ``sampling_interval / dt`` of an intermittent contact force, which scatters mu_w by
     a few percent, and r / (1 - r) with r = mu_w / mu_pw amplifies that by 1 / (1 - r).
+    ``slip_number_sem`` is the standard error of the slip number by batch means: the window's
+    frames are split into :data:`SLIP_BATCHES` consecutive batches, and the standard deviation of
+    their slip numbers is divided by sqrt(SLIP_BATCHES), which holds when batches are uncorrelated
+    (NaN for a window of fewer frames than batches).
     ``cost`` holds ``steps``, ``unconverged_steps`` and ``iterations_mean``.
     """
     d, g = config.particles.diameter, config.chute.gravity
@@ -367,12 +376,17 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     grid = SlabGrid(config.run.slab_width * d, max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d)
     wall = WallSlip(grid, config.particles.density, friction=config.base.friction).compute(window)
     profiles = wall.profiles
+    batches = ([WallSlip(grid, config.particles.density).compute(window[part[0]:part[-1] + 1])
+                for part in np.array_split(np.arange(len(window)), SLIP_BATCHES)]
+               if len(window) >= SLIP_BATCHES else [])
+    batch_slip = [b.v_slip / (b.shear_rate * d) if b.shear_rate else math.nan for b in batches]
     summary.update({
         "v_slip": wall.v_slip, "v_sliding": wall.v_sliding, "v_rolling": wall.v_rolling,
         "gamma_dot_wall": wall.shear_rate, "mu_w": verdict.traction_ratio, "mu_pw": config.base.friction,
         "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
         "wall_sliding_fraction": wall.sliding_fraction, "wall_points_per_grain": wall.points_per_grain,
         "slip_number": wall.v_slip / (wall.shear_rate * d) if wall.shear_rate else math.nan,
+        "slip_number_sem": float(np.std(batch_slip, ddof=1) / math.sqrt(SLIP_BATCHES)) if batches else math.nan,
         "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
         "mean_velocity": float(np.mean(series["mean_velocity"][series["time"] >= series["time"][-1]
                                                                - config.run.averaging_window])),
@@ -394,7 +408,8 @@ PROFILE_UNITS = {
 }
 WALL_UNITS = {
     "v_slip": "m/s", "v_sliding": "m/s", "v_rolling": "m/s", "gamma_dot_wall": "1/s", "mu_w": "1", "mu_pw": "1",
-    "pressure_wall": "Pa", "inertial_number_wall": "1", "slip_number": "1", "flow_rate": "m^2/s",
+    "pressure_wall": "Pa", "inertial_number_wall": "1", "slip_number": "1", "slip_number_sem": "1",
+    "flow_rate": "m^2/s",
     "flow_rate_no_slip": "m^2/s", "mean_velocity": "m/s", "tan_theta": "1", "bed_height": "m",
     "steady": "1", "flowing": "1", "velocity_drift": "1", "energy_drift": "1", "momentum_balance_error": "1",
     "wall_sliding_fraction": "1", "wall_points_per_grain": "1",

@@ -31,6 +31,7 @@ from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HST
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
+from granular_slip.chute_run import SLIP_BATCHES  # noqa: E402
 from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows, run_label, run_order  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
 from granular_slip.io.atomic import atomic_write  # noqa: E402
@@ -343,6 +344,11 @@ def variables():
     out["n_failed"] = str(len(failures))
     out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures
                           else "none")
+    out["slip_batches"] = str(SLIP_BATCHES)
+    errors = [row["slip_number_sem"] / row["slip_number"] for row in steady
+              if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
+    out["slip_error_median"] = percent(float(np.median(errors)) if errors else None)
+    out["slip_error_range"] = (f"{percent(min(errors))} – {percent(max(errors))}" if errors else NOT_AVAILABLE)
     exponents = _shear_exponents(steady)
     out["shear_exponent_median"] = number(float(np.median(exponents)) if exponents else None, 2)
     out["shear_exponent_range"] = interval((min(exponents), max(exponents)) if exponents else None, 2)
@@ -544,15 +550,23 @@ def variations_markdown(rows, base, table):
     def residual(row):
         return row["slip_number"] / slip_law(wall_ratio(row), entry["A"], entry["B"]) - 1
 
-    lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r | relative residual |",
-             "|---|---|---|---|---|"]
+    def in_errors(row):  # the residual in standard errors of the run's slip number
+        return (row["slip_number"] - slip_law(wall_ratio(row), entry["A"], entry["B"])) / row.get("slip_number_sem",
+                                                                                                  math.nan)
+
+    lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r "
+             "| relative residual | residual / standard error |", "|---|---|---|---|---|---|"]
     for row in sorted(others, key=run_order):
         ratio = wall_ratio(row)
-        lines.append(f"| {run_label(row, base)} | {number(ratio)} | {number(row['slip_number'])} "
-                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {residual(row):+.0%} |")
-    series = [residual(row) for row in fitted if row not in others]
+        lines.append(f"| {run_label(row, base)} | {number(ratio)} | {_with_error(row)} "
+                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {residual(row):+.0%} "
+                     f"| {in_errors(row):+.1f} |")
+    alone = [row for row in fitted if row not in others]
+    series, z = [residual(row) for row in alone], [in_errors(row) for row in alone]
     scale = (f"The {len(series)} runs that vary only μ<sub>pw</sub> scatter about the same fit by "
-             f"{min(series):+.0%} to {max(series):+.0%} (rms {math.sqrt(np.mean(np.square(series))):.0%}).")
+             f"{min(series):+.0%} to {max(series):+.0%} (rms {math.sqrt(np.mean(np.square(series))):.0%}), "
+             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {math.sqrt(np.mean(np.square(z))):.1f}; "
+             "1 if the fitted form held and the errors were the whole scatter).")
     return (f"Fit: the {base['shape']} grain's ({len(fitted)} runs, the ones below included).\n\n"
             + "\n".join(lines) + "\n\n" + scale + "\n")
 
@@ -568,11 +582,17 @@ def runs_markdown(rows, base):
         excess = row["flow_rate"] / row["flow_rate_no_slip"] - 1 if row["flow_rate_no_slip"] > 0 else None
         rolling = row["v_rolling"] / row["v_sliding"] if row["v_sliding"] != 0 else None
         lines.append(f"| {run_label(row, base)} | {number(row['duration'])} | {verdict} ({row['velocity_drift']:.1%}) "
-                     f"| {row['mean_velocity']:.3f} | {number(row['slip_number'])} | {number(wall_ratio(row))} "
+                     f"| {row['mean_velocity']:.3f} | {_with_error(row)} | {number(wall_ratio(row))} "
                      f"| {number(row['inertial_number_wall'])} | {NOT_AVAILABLE if excess is None else f'{excess:.1%}'} "
                      f"| {number(rolling, 2)} "
                      f"| {number(row['wall_sliding_fraction'], 2)} | {number(row['wall_seconds'], 4)} |")
     return "\n".join(lines) + "\n"
+
+
+def _with_error(row):
+    """A row's slip number with its batch-means standard error, "0.516 ± 0.032" (the number alone without one)."""
+    error = row.get("slip_number_sem", math.nan)
+    return number(row["slip_number"]) + (f" ± {number(error, 2)}" if math.isfinite(error) else "")
 
 
 def _few_points_note(counts):

@@ -8,7 +8,7 @@ import pytest
 from _chute_configs import SMALL, write_config
 
 from granular_slip.campaign import RESULT_COLUMNS, read_rows
-from granular_slip.chute_run import run_chute, summarize_run_file, window_summaries
+from granular_slip.chute_run import SLIP_BATCHES, run_chute, summarize_run_file, window_summaries
 from granular_slip.cli import main
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
@@ -81,6 +81,19 @@ def test_earlier_windows_average_their_own_samples(finished):
         inside = (time >= end - 0.01 - 1e-9) & (time <= end + 1e-9)
         assert window["window_end"] == end
         assert window["mean_velocity"] == pytest.approx(float(np.mean(velocity[inside])), rel=1e-12)
+
+
+def test_slip_number_error_is_the_spread_of_the_windows_batches(finished):
+    config, path, summary = finished
+    window = config.run.averaging_window
+    n_frames = round(window / config.run.sampling_interval)
+    assert n_frames % SLIP_BATCHES == 0  # equal batches, each the frames of one shorter window
+    batch = window / SLIP_BATCHES
+    ends = [config.run.duration - window + (k + 1) * batch for k in range(SLIP_BATCHES)]
+    slips = [part["slip_number"] for part in window_summaries(config, path, batch, ends)]
+    expected = np.std(slips, ddof=1) / math.sqrt(SLIP_BATCHES)
+    assert summary["slip_number_sem"] == pytest.approx(expected, rel=1e-12)
+    assert 0 < summary["slip_number_sem"] < abs(summary["slip_number"])
 
 
 def test_windows_outside_the_frames_are_refused(finished):

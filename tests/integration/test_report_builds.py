@@ -92,8 +92,10 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
                 ratio = wall_ratio(row)
                 predicted = law["A"] * (ratio / (1 - ratio)) ** law["B"]
                 assert (f"{run_label(row, base)} {generate_variables.number(ratio)} "
-                        f"{generate_variables.number(row['slip_number'])} {generate_variables.number(predicted)} "
-                        f"{row['slip_number'] / predicted - 1:+.0%}") in pages["results"]
+                        f"{generate_variables.number(row['slip_number'])} ± "
+                        f"{generate_variables.number(row['slip_number_sem'], 2)} {generate_variables.number(predicted)} "
+                        f"{row['slip_number'] / predicted - 1:+.0%} "
+                        f"{(row['slip_number'] - predicted) / row['slip_number_sem']:+.1f}") in pages["results"]
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
