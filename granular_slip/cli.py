@@ -151,7 +151,7 @@ def _summary(args):
 
 #: Columns of ``windows``: the window's end [s], then summary values (units: chute_run.WALL_UNITS).
 WINDOW_COLUMNS = ("window_end", "mean_velocity", "velocity_drift", "steady", "v_slip", "gamma_dot_wall",
-                  "slip_number", "mu_w", "inertial_number_wall", "flow_rate")
+                  "slip_number", "slip_number_sem", "mu_w", "inertial_number_wall", "flow_rate")
 
 
 def _windows(args):

@@ -111,5 +111,5 @@ def test_windows_command_writes_the_table(finished, tmp_path):
     rows = read_rows(output)
     assert [row["window_end"] for row in rows] == pytest.approx([0.04, 0.05, 0.06])
     (last,) = window_summaries(config, path, 0.01, [0.06])
-    assert rows[-1]["slip_number"] == last["slip_number"]
+    assert rows[-1]["slip_number"] == last["slip_number"] and rows[-1]["slip_number_sem"] == last["slip_number_sem"]
     assert main(["windows", str(path), "--window", "0.05"]) == 2  # longer than the frames
