@@ -344,6 +344,7 @@ def variables():
     out["n_failed"] = str(len(failures))
     out["failed_runs"] = ("; ".join(f"{row['name']}: {row['reason']}" for row in failures) if failures
                           else "none")
+    out.update(_collapse_variables(rows, base_columns(preset), table))
     out["slip_batches"] = str(SLIP_BATCHES)
     errors = [row["slip_number_sem"] / row["slip_number"] for row in steady
               if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
@@ -381,6 +382,8 @@ def table_markdown(v):
         ("v<sub>rolling</sub> / v<sub>sliding</sub>", f"< {v['letter_rolling_ratio']}",
          f"max {v['rolling_ratio_max']}; below {v['letter_rolling_ratio']} in {v['rolling_ratio_n_below']} "
          f"of {v['rolling_ratio_n']} runs"),
+        ("one master curve across θ, H, g, ρ<sub>p</sub>", "\"the results from the simulations shape a monotonic "
+         "master curve\"", v["collapse"]),
         ("inertial number I at the wall", f"{v['letter_inertial_low']} – {v['letter_inertial_high']}",
          f"{v['inertial_min']} – {v['inertial_max']}"),
         (f"σ<sub>yy</sub>/σ<sub>xx</sub>, y ∈ [{v['near_wall_low']}, {v['near_wall_high']}] d",
@@ -534,40 +537,61 @@ def elliptic_factors_markdown(table, factors):
     return "\n".join(lines) + "\n" + closest + _few_points_note([entry["n_points"] for entry in fitted.values()])
 
 
+def _master_curve_residuals(rows, base, table):
+    """The fitted runs of the base grain against its fit: ``(varied, alone)``, lists of
+    ``(row, relative residual, residual in standard errors of the row's slip number)``, ``varied``
+    for the runs that differ from the base case in more than μ_pw, ``alone`` for the μ_pw series;
+    None without a fit of the base grain."""
+    entry = table.get(base["shape"])
+    if entry is None or entry["A"] is None:
+        return None
+    varied, alone = [], []
+    for row in partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]:
+        fit = slip_law(wall_ratio(row), entry["A"], entry["B"])
+        item = (row, row["slip_number"] / fit - 1, (row["slip_number"] - fit) / row.get("slip_number_sem", math.nan))
+        differs = any(row[column] != base[column] for column in ("angle_deg", "height", "gravity", "density"))
+        (varied if differs else alone).append(item)
+    return sorted(varied, key=lambda item: run_order(item[0])), alone
+
+
+def _rms(values):
+    return math.sqrt(np.mean(np.square(values)))
+
+
+def _collapse_variables(rows, base, table):
+    """The table row's summary of :func:`_master_curve_residuals`."""
+    residuals = _master_curve_residuals(rows, base, table)
+    if residuals is None or not residuals[0]:
+        return {"collapse": NOT_AVAILABLE}
+    varied, alone = residuals
+    each = ", ".join(f"{run_label(row, base).split(', ', 2)[-1]} {z:+.1f}" for row, _, z in varied)
+    return {"collapse": (f"residual from the fit, in standard errors: {each}; the μ<sub>pw</sub> series: rms "
+                         f"{_rms([z for _, _, z in alone]):.1f}")}
+
+
 def variations_markdown(rows, base, table):
     """Do the runs at other θ, H, g and ρ_p fall on the master curve of the base grain? Each fitted run
     of the base shape and factor that differs from the base case in more than μ_pw, beside the fit's
     value at its r, and the scatter of the μ_pw runs about the same fit for scale."""
-    entry = table.get(base["shape"])
-    if entry is None or entry["A"] is None:
+    residuals = _master_curve_residuals(rows, base, table)
+    if residuals is None:
         return "```{note}\nNo fit of the base grain yet.\n```\n"
-    fitted = partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]
-    varied = ("angle_deg", "height", "gravity", "density")
-    others = [row for row in fitted if any(row[column] != base[column] for column in varied)]
-    if not others:
+    varied, alone = residuals
+    if not varied:
         return "```{note}\nNo fitted run of the base grain at another θ, H, g or ρ_p yet.\n```\n"
-
-    def residual(row):
-        return row["slip_number"] / slip_law(wall_ratio(row), entry["A"], entry["B"]) - 1
-
-    def in_errors(row):  # the residual in standard errors of the run's slip number
-        return (row["slip_number"] - slip_law(wall_ratio(row), entry["A"], entry["B"])) / row.get("slip_number_sem",
-                                                                                                  math.nan)
-
+    entry = table[base["shape"]]
     lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r "
              "| relative residual | residual / standard error |", "|---|---|---|---|---|---|"]
-    for row in sorted(others, key=run_order):
+    for row, relative, z in varied:
         ratio = wall_ratio(row)
         lines.append(f"| {run_label(row, base)} | {number(ratio)} | {_with_error(row)} "
-                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {residual(row):+.0%} "
-                     f"| {in_errors(row):+.1f} |")
-    alone = [row for row in fitted if row not in others]
-    series, z = [residual(row) for row in alone], [in_errors(row) for row in alone]
+                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {relative:+.0%} | {z:+.1f} |")
+    series, z = [relative for _, relative, _ in alone], [z for _, _, z in alone]
     scale = (f"The {len(series)} runs that vary only μ<sub>pw</sub> scatter about the same fit by "
-             f"{min(series):+.0%} to {max(series):+.0%} (rms {math.sqrt(np.mean(np.square(series))):.0%}), "
-             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {math.sqrt(np.mean(np.square(z))):.1f}; "
+             f"{min(series):+.0%} to {max(series):+.0%} (rms {_rms(series):.0%}), "
+             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {_rms(z):.1f}; "
              "1 if the fitted form held and the errors were the whole scatter).")
-    return (f"Fit: the {base['shape']} grain's ({len(fitted)} runs, the ones below included).\n\n"
+    return (f"Fit: the {base['shape']} grain's ({len(varied) + len(alone)} runs, the ones below included).\n\n"
             + "\n".join(lines) + "\n\n" + scale + "\n")
 
 
