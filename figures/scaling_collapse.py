@@ -8,7 +8,8 @@ they should fall on one curve up to the run-to-run scatter of a chaotic flow.
 Panels: (a) v_x / sqrt(g d) against y / d; (b) sigma_yy / (rho_p g d) against
 y / d with the base case's weight above each height, cos(theta) times the integral of phi (the
 momentum balance of a steady, fully developed flow); (c) the
-dimensionless wall quantities of each run divided by the base case's.
+dimensionless wall quantities of each run divided by the base case's, the slip number's with
+one standard error of the ratio (both runs' batch-means errors, runs.csv slip_number_sem).
 """
 import math
 import sys
@@ -73,12 +74,22 @@ def _wall_ratios(axis, base, others):
         values = dimensionless_wall(row)
         ratios = [values[key] / reference[key] for key in WALL_DIMENSIONS]
         style = {} if common.is_steady(row) else {"hatch": "///", "fill": False}
-        axis.bar(np.arange(len(WALL_DIMENSIONS)) + (k - (len(others) - 1) / 2) * width, ratios, width,
-                 color=f"C{k + 1}", edgecolor=f"C{k + 1}", **style)
+        positions = np.arange(len(WALL_DIMENSIONS)) + (k - (len(others) - 1) / 2) * width
+        axis.bar(positions, ratios, width, color=f"C{k + 1}", edgecolor=f"C{k + 1}", **style)
+        slip = list(WALL_DIMENSIONS).index("slip_number")
+        axis.errorbar(positions[slip], ratios[slip], yerr=_slip_ratio_error(row, base) * ratios[slip], color="black",
+                      elinewidth=0.6, capsize=1.5)
     axis.axhline(1.0, color="black", linewidth=0.5)
     axis.set_xticks(np.arange(len(WALL_DIMENSIONS)), [LABELS[key] for key in WALL_DIMENSIONS], rotation=35,
                     fontsize=5)
     axis.set_ylabel("run / base case")
+
+
+def _slip_ratio_error(row, base):
+    """Relative standard error of a run's slip number over the base case's (both batch-means
+    errors, independent runs; 0 when a row has none)."""
+    relative = [r.get("slip_number_sem", math.nan) / r["slip_number"] for r in (row, base)]
+    return math.hypot(*relative) if all(math.isfinite(x) for x in relative) else 0.0
 
 
 if __name__ == "__main__":
