@@ -17,8 +17,7 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.fit import (LETTER_SLIP_LAWS, exclusion_reason, fit_table, select_rows, slip_law,
-                                        wall_ratio)
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, SAME_TRAJECTORY, fit_table, partition_runs, slip_law, wall_ratio
 
 STEM = "fig4_master_curve"
 COLOURS = {"elongated": "C0", "regular": "C3"}
@@ -33,13 +32,12 @@ def main():
     figure = common.new_figure(height=3.9)
     curve, residual = figure.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 1)})
     ratio = np.linspace(0.005, 0.995, 400)
-    hidden = 0
+    hidden = twins = 0
     for shape in ("elongated", "regular"):
         colour = COLOURS[shape]
         groups = _groups(table, shape)
         for (key, entry), marker in zip(groups, ELONGATED_MARKERS if shape == "elongated" else ("o",)):
-            fitted = [row for row in select_rows(rows, shape=shape, elliptic_factor=entry["elliptic_factor"])
-                      if exclusion_reason(row) is None]
+            fitted = partition_runs(rows, shape=shape, elliptic_factor=entry["elliptic_factor"])[0]
             x = np.array([wall_ratio(row) for row in fitted])
             y = np.array([row["slip_number"] for row in fitted])
             error = np.array([row.get("slip_number_sem", math.nan) for row in fitted], dtype=float)
@@ -58,7 +56,9 @@ def main():
         A, B = LETTER_SLIP_LAWS[shape]
         curve.plot(ratio, slip_law(ratio, A, B), "--", color=colour, linewidth=0.8,
                    label=f"letter: A={A:g} B={B:g}")
-        excluded = [row for row in select_rows(rows, shape=shape) if exclusion_reason(row) is not None]
+        left_out = partition_runs(rows, shape=shape)[1]
+        excluded = [row for row, reason in left_out if not reason.startswith(SAME_TRAJECTORY)]
+        twins += len(left_out) - len(excluded)
         x = np.array([wall_ratio(row) for row in excluded])
         y = np.array([row["slip_number"] for row in excluded])
         drawable = np.isfinite(x) & np.isfinite(y) & (y > 0)
@@ -74,7 +74,9 @@ def main():
     residual.set_xlabel(r"$\mu_w / \mu_{pw}$")
     residual.set_ylabel("rel. residual")
     what = "left out of fits: not steady, not flowing, or mu_w/mu_pw outside (0, 1)"
-    common.annotate(figure, rows, what + (f"; {hidden} left-out runs off the axes" if hidden else ""))
+    what += f"; {hidden} left-out runs off the axes" if hidden else ""
+    what += f"; {twins} run(s) the same trajectory as another (g or rho_p x 2^k), drawn once" if twins else ""
+    common.annotate(figure, rows, what)
     common.save(figure, STEM)
     return 0
 

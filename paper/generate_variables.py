@@ -23,7 +23,8 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
-                                        exclusion_reason, fit_slip_law, fit_table, letter_agreement, partition_runs,
+                                        TRAJECTORY_COLUMNS, exclusion_reason, fit_slip_law, fit_table, letter_agreement,
+                                        partition_runs,
                                         slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
@@ -309,7 +310,7 @@ def variables():
     out.update({f"letter_{k}": number(v) for k, v in LETTER.items() if k not in ("flow_excess",)})
     out["letter_flow_excess"] = percent(LETTER["flow_excess"])
     out.update({"n_runs": str(len(rows)), "n_steady": str(len(steady)),
-                "n_excluded": str(sum(exclusion_reason(row) is not None for row in rows)),
+                "n_excluded": str(len(partition_runs(rows)[1])),
                 "max_bodies": str(int(max((row["n_bodies"] for row in rows), default=0)))})
     raw = {"fits": table}
     for shape in ("elongated", "regular"):
@@ -465,7 +466,15 @@ def scaling_markdown(rows, base):
                  f"{number(values[key])} ({values[key] / reference[key] - 1:+.0%})" for key in labels]
         lines.append(f"| {number(row['gravity'])} | {number(row['density'])} | "
                      f"{'yes' if row['steady'] is True and row['flowing'] is True else 'no'} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n\nIn brackets: the difference from the base case (first row).\n"
+    family = [centre, *others]
+    twins = [(a, b) for i, a in enumerate(family) for b in family[i + 1:]
+             if all(a[column] == b[column] for column in TRAJECTORY_COLUMNS)]
+    note = "".join(
+        f" g = {number(a['gravity'])}, ρ<sub>p</sub> = {number(a['density'])} and g = {number(b['gravity'])}, "
+        f"ρ<sub>p</sub> = {number(b['density'])} are one trajectory, bit for bit (their slip numbers, μ<sub>w</sub> and "
+        "solver iterations are equal): their g and their ρ<sub>p</sub> differ by powers of two, which scale every number "
+        "exactly, so the fits count them once." for a, b in twins)
+    return "\n".join(lines) + "\n\nIn brackets: the difference from the base case (first row)." + note + "\n"
 
 
 def quick_markdown():

@@ -20,7 +20,10 @@ the report says so beside such a fit.
 
 Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
 enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
-and its point lies where the law is defined, 0 < r < 1 and slip number > 0;
+and its point lies where the law is defined, 0 < r < 1 and slip number > 0, and
+it is not the same trajectory as a run already taken (:data:`TRAJECTORY_COLUMNS`:
+the letter's rho_p = 5000 and 10000 differ by a factor 2, exact in binary, so
+those two runs are one flow, bit for bit, and count once);
 `partition_runs` says why each other run is left out, so figures can draw it.
 """
 import math
@@ -32,6 +35,13 @@ from scipy.optimize import curve_fit
 
 from granular_slip.campaign import PRESETS, read_rows
 
+#: Columns equal, bit for bit, in two rows that are one trajectory in units of d, sqrt(d / g) and
+#: rho_p: runs whose g or rho_p differ by a power of two, which scales every number exactly. Two
+#: chaotic flows that are not the same never agree in all of them.
+TRAJECTORY_COLUMNS = ("shape", "elliptic_factor", "mu_pw", "angle_deg", "height", "length", "slip_number", "mu_w",
+                      "steps", "unconverged_steps", "iterations_mean")
+#: The start of the reason `partition_runs` gives a run left out as the twin of another.
+SAME_TRAJECTORY = "the same trajectory as"
 #: The letter's best fits, (A, B) by shape, quoted for comparison (not fitted here).
 LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
 #: How close a fit must come to the letter's to reproduce it (the aim of issue 4): A within this
@@ -295,9 +305,14 @@ def partition_runs(rows, *, shape=None, elliptic_factor=None, steady_only=True):
     excluded : list of (dict, str)
         The other rows of that shape and factor, each with the reason.
     """
-    fitted, excluded = [], []
+    fitted, excluded, seen = [], [], {}
     for row in select_rows(rows, shape=shape, elliptic_factor=elliptic_factor):
         reason = exclusion_reason(row, steady_only=steady_only)
+        if reason is None:
+            key = tuple(row[column] for column in TRAJECTORY_COLUMNS)
+            if key in seen:
+                reason = f"{SAME_TRAJECTORY} {seen[key]}"
+            seen.setdefault(key, row["name"])
         if reason is None:
             fitted.append(row)
         else:

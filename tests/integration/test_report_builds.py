@@ -38,7 +38,7 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         import generate_variables
     finally:
         sys.path.pop(0)
-    from granular_slip.analysis.fit import exclusion_reason, fit_table, wall_ratio
+    from granular_slip.analysis.fit import fit_table, partition_runs, wall_ratio
     from granular_slip.campaign import base_columns, read_rows, run_label
 
     paths = generate_variables.paths
@@ -85,10 +85,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         assert f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])}" in pages["method"]
     if table.get(base["shape"], {}).get("A") is not None:  # each θ, H, g, rho_p variation beside the fit at its r
         law = table[base["shape"]]
-        for row in read_rows(paths.runs_csv()):
-            varied = any(row[key] != base[key] for key in ("angle_deg", "height", "gravity", "density"))
-            if (varied and row["shape"] == base["shape"] and row["elliptic_factor"] == base["elliptic_factor"]
-                    and exclusion_reason(row) is None):
+        for row in partition_runs(read_rows(paths.runs_csv()), shape=base["shape"],
+                                  elliptic_factor=base["elliptic_factor"])[0]:
+            if any(row[key] != base[key] for key in ("angle_deg", "height", "gravity", "density")):
                 ratio = wall_ratio(row)
                 predicted = law["A"] * (ratio / (1 - ratio)) ** law["B"]
                 assert (f"{run_label(row, base)} {generate_variables.number(ratio)} "

@@ -110,7 +110,8 @@ def _rows():
     rows += [_row(f"f{k}", "elongated", 2.0, r, A=1.5, B=0.5) for k, r in enumerate(ratios)]
     rows += [_row(f"r{k}", "regular", 1.0, r, A=4.23, B=0.33) for k, r in enumerate(ratios)]
     rows += [_row("e-unsteady", "elongated", 1.5, 0.4, A=9.0, B=0.1, steady=False),
-             _row("e-jammed", "elongated", 1.5, 0.4, A=9.0, B=0.1, flowing=False),
+             dict(_row("e-jammed", "elongated", 1.5, 0.4, A=9.0, B=0.1, flowing=False),
+                  iterations_mean=1.0),  # another flow than e-unsteady, whose wall values it shares
              _row("r-sliding", "regular", 1.0, 1.2, A=9.0, B=0.1)]
     return rows
 
@@ -124,6 +125,16 @@ def test_partition_names_every_left_out_run():
     assert [reason for _, reason in excluded] == ["mu_w/mu_pw outside (0, 1)"]
     fitted, excluded = partition_runs(_rows(), shape="elongated", elliptic_factor=1.5, steady_only=False)
     assert len(fitted) == 7 and not excluded
+
+
+def test_the_same_trajectory_counts_once():
+    rows = _rows()
+    twin = dict(rows[2], name="e2-rho-times-2", density=2.0 * rows[2]["density"], pressure_wall=2.0)
+    fitted, excluded = partition_runs([*rows, twin], shape="elongated", elliptic_factor=1.5)
+    assert [row["name"] for row in fitted] == ["e0", "e1", "e2", "e3", "e4"]
+    assert ("e2-rho-times-2", "the same trajectory as e2") in [(row["name"], reason) for row, reason in excluded]
+    other = dict(twin, name="e2-another-flow", iterations_mean=twin["iterations_mean"] + 1e-9)
+    assert len(partition_runs([*rows, other], shape="elongated", elliptic_factor=1.5)[0]) == 6
 
 
 def test_fit_runs_selects_shape_and_factor():
