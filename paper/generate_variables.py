@@ -150,7 +150,7 @@ def _fit_variables(table, shape):
            f"n_excluded_{shape}": str(entry["n_excluded"]) if entry else "0"}
     if entry is None or entry["A"] is None:
         out.update({f"A_{shape}": NOT_AVAILABLE, f"B_{shape}": NOT_AVAILABLE, f"A_ci_{shape}": "",
-                    f"B_ci_{shape}": "",
+                    f"B_ci_{shape}": "", f"chi2_{shape}": NOT_AVAILABLE,
                     f"fit_{shape}": f"no fit ({out[f'n_fit_{shape}']} steady, flowing runs; {MIN_FIT_POINTS} needed)",
                     f"verdict_{shape}": f"With {out[f'n_fit_{shape}']} steady, flowing runs of {shape} pentagons "
                                         f"({MIN_FIT_POINTS} are needed) there is no fit to compare with the "
@@ -177,7 +177,15 @@ def _fit_variables(table, shape):
     out[f"verdict_{shape}"] = (f"For {shape} pentagons ({out[f'n_fit_{shape}']} runs), " + "; ".join(parts)
                                + f"; {aim}.")
     out[f"reproduced_{shape}"] = "yes" if agreement["reproduced"] else "no"
+    out[f"chi2_{shape}"] = _chi2_text(entry)
     return out
+
+
+def _chi2_text(entry):
+    """A fit's chi^2 per degree of freedom over its runs' standard errors, "9.64 (11 degrees of freedom)"."""
+    if entry.get("reduced_chi2") is None:
+        return NOT_AVAILABLE
+    return f"{number(entry['reduced_chi2'])} ({entry['n_points'] - 2} degrees of freedom)"
 
 
 def _hstop_variables():
@@ -520,20 +528,20 @@ def elliptic_factors_markdown(table, factors):
     relative = regular is not None and regular["A"] is not None
     letter_ratio = LETTER_SLIP_LAWS["elongated"][0] / LETTER_SLIP_LAWS["regular"][0]
     letter_shift = LETTER_SLIP_LAWS["elongated"][1] - LETTER_SLIP_LAWS["regular"][1]
-    lines = ["| elliptic factor | fitted runs | A | B | A / A<sub>regular</sub> | B − B<sub>regular</sub> |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| elliptic factor | fitted runs | A | B | A / A<sub>regular</sub> | B − B<sub>regular</sub> "
+             "| χ² per degree of freedom |", "|---|---|---|---|---|---|---|"]
     for factor in sorted(factors):
         entry = table.get(f"elongated_ef{factor:g}")
         if entry is None or entry["A"] is None:
             count = 0 if entry is None else entry["n_points"]
-            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | | | |")
+            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | | | | |")
         else:
             versus = (f"{number(entry['A'] / regular['A'])} | {entry['B'] - regular['B']:+.2f}" if relative
                       else "n/a | n/a")
             lines.append(f"| {number(factor)} | {entry['n_points']} | {number(entry['A'])} {interval(entry['A_ci'])} "
-                         f"| {number(entry['B'])} {interval(entry['B_ci'])} | {versus} |")
+                         f"| {number(entry['B'])} {interval(entry['B_ci'])} | {versus} | {_chi2_text(entry)} |")
     lines.append(f"| letter (factor not given) | | {number(LETTER_SLIP_LAWS['elongated'][0])} "
-                 f"| {number(LETTER_SLIP_LAWS['elongated'][1])} | {number(letter_ratio)} | {letter_shift:+.2f} |")
+                 f"| {number(LETTER_SLIP_LAWS['elongated'][1])} | {number(letter_ratio)} | {letter_shift:+.2f} | |")
     fitted = {f: table[f"elongated_ef{f:g}"] for f in factors
               if table.get(f"elongated_ef{f:g}") is not None and table[f"elongated_ef{f:g}"]["A"] is not None}
     closest = ""

@@ -18,6 +18,11 @@ the spread of fits through subsets of the same points (3 points give at most 4
 distinct fits): below :data:`FEW_POINTS` it understates the uncertainty, and
 the report says so beside such a fit.
 
+Goodness of fit. The fit is unweighted, but each run's slip number has a standard error by
+batch means (``slip_number_sem``, :mod:`granular_slip.chute_run`); `reduced_chi_square` of the
+fitted law against them is about 1 when the law holds within the errors, and larger when the
+points scatter about it more than their own noise.
+
 Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
 enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
 and its point lies where the law is defined, 0 < r < 1 and slip number > 0, and
@@ -351,14 +356,40 @@ def fit_runs(rows, *, shape=None, elliptic_factor=None, steady_only=True, n_boot
                         n_bootstrap=n_bootstrap, seed=seed, log_space=log_space)
 
 
+def reduced_chi_square(rows, A, B):
+    """chi^2 per degree of freedom of the slip law (A, B) against rows and their standard errors.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of runs.csv with ``slip_number``, ``slip_number_sem`` (> 0), ``mu_w`` and ``mu_pw``.
+    A, B : float
+        The law, fitted to these rows (2 parameters).
+
+    Returns
+    -------
+    float or None
+        sum(((y - A x^B) / sigma)^2) / (n - 2); about 1 when the law holds and the errors
+        are the whole scatter, larger when the law misses the points. None when a row has no
+        positive, finite error or with fewer than 3 rows.
+    """
+    errors = np.array([row.get("slip_number_sem", math.nan) for row in rows], dtype=np.float64)
+    if len(rows) < 3 or not np.all(np.isfinite(errors) & (errors > 0)):
+        return None
+    model = slip_law([wall_ratio(row) for row in rows], A, B)
+    normalized = (np.array([row["slip_number"] for row in rows]) - model) / errors
+    return float(np.sum(normalized ** 2) / (len(rows) - 2))
+
+
 def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
     fitted, excluded = partition_runs(rows, shape=shape, elliptic_factor=elliptic_factor)
     entry = {"shape": shape, "elliptic_factor": elliptic_factor, "n_points": len(fitted),
-             "n_excluded": len(excluded), "A": None, "B": None, "A_ci": None, "B_ci": None, "method": None}
+             "n_excluded": len(excluded), "A": None, "B": None, "A_ci": None, "B_ci": None, "method": None,
+             "reduced_chi2": None}
     if len(fitted) >= 3:
         fit = fit_runs(fitted, n_bootstrap=n_bootstrap, seed=seed)
         entry.update(A=fit.A, B=fit.B, A_ci=[float(v) for v in fit.A_ci], B_ci=[float(v) for v in fit.B_ci],
-                     method=fit.method)
+                     method=fit.method, reduced_chi2=reduced_chi_square(fitted, fit.A, fit.B))
     return entry
 
 
@@ -381,9 +412,10 @@ def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
         ``"elongated"`` (the runs of the preset's base elliptic factor),
         ``"regular"``, and ``"elongated_ef<f>"`` for every elongated factor present,
         each with ``shape``, ``elliptic_factor``, ``n_points``, ``n_excluded``,
-        ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats) and ``method``; the
-        fit values are None with fewer than 3 eligible runs. A group without any
-        run is absent.
+        ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats), ``method`` and
+        ``reduced_chi2`` (`reduced_chi_square` over the runs' batch-means errors, None
+        without them); the fit values are None with fewer than 3 eligible runs. A
+        group without any run is absent.
 
     Raises
     ------

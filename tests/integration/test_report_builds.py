@@ -56,6 +56,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             assert variables[f"A_ci_{shape}"] == generate_variables.interval(entry["A_ci"])
             assert f"A = {variables[f'A_{shape}']} {variables[f'A_ci_{shape}']}" in variables[f"fit_{shape}"]
         assert variables[f"fit_{shape}"] in pages["results"]
+        if fitted and entry["reduced_chi2"] is not None:
+            assert variables[f"chi2_{shape}"].startswith(generate_variables.number(entry["reduced_chi2"]) + " (")
+            assert f"{shape} {variables[f'chi2_{shape}']}" in pages["results"]
         assert variables[f"fit_{shape}"] in pages["comparison"]
         assert variables[f"verdict_{shape}"] in pages["comparison"]
     assert f"{variables['n_runs']} finished runs of {variables['n_configurations']} configured" in pages["intro"]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import fit as module_under_test
-from granular_slip.analysis.fit import (fit_runs, fit_slip_law, fit_table, partition_runs, slip_law)
+from granular_slip.analysis.fit import fit_runs, fit_slip_law, fit_table, partition_runs, reduced_chi_square, slip_law
 from granular_slip.campaign import PARAMETER_COLUMNS, RESULT_COLUMNS, write_rows
 from granular_slip.cli import main
 
@@ -135,6 +135,22 @@ def test_the_same_trajectory_counts_once():
     assert ("e2-rho-times-2", "the same trajectory as e2") in [(row["name"], reason) for row, reason in excluded]
     other = dict(twin, name="e2-another-flow", iterations_mean=twin["iterations_mean"] + 1e-9)
     assert len(partition_runs([*rows, other], shape="elongated", elliptic_factor=1.5)[0]) == 6
+
+
+def test_reduced_chi_square_is_zero_on_the_law_and_one_on_its_noise():
+    rows = [dict(row, slip_number_sem=0.05) for row in _rows()[:5]]  # e0..e4: on the law A=2.2, B=0.42
+    assert reduced_chi_square(rows, 2.2, 0.42) == pytest.approx(0.0, abs=1e-20)
+    rng = np.random.default_rng(7)
+    ratios = rng.uniform(0.3, 0.9, 400)
+    sigma = 0.04 * slip_law(ratios, 2.2, 0.42)  # 4 % errors, as the paper runs' median
+    noisy = [dict(_row(f"n{k}", "elongated", 1.5, r, A=2.2, B=0.42), slip_number_sem=e)
+             for k, (r, e) in enumerate(zip(ratios, sigma))]
+    for row, noise in zip(noisy, rng.normal(0.0, sigma)):
+        row["slip_number"] += noise
+    fit = fit_runs(noisy, shape="elongated", elliptic_factor=1.5, n_bootstrap=0)
+    # chi^2 / dof of 398 degrees of freedom has a standard deviation sqrt(2 / 398) = 0.071: 4 of them
+    assert reduced_chi_square(noisy, fit.A, fit.B) == pytest.approx(1.0, abs=0.28)
+    assert reduced_chi_square([dict(r, slip_number_sem=math.nan) for r in rows], 2.2, 0.42) is None
 
 
 def test_fit_runs_selects_shape_and_factor():

@@ -40,8 +40,8 @@ def test_refit_gives_the_published_law(refit, published, shape):
     if mine["A"] is None:
         assert entry["A"] is None and mine["n_points"] < 3
         return
-    for key in ("A", "B", "A_ci", "B_ci"):
-        assert entry[key] == pytest.approx(mine[key], rel=1e-9), key
+    for key in ("A", "B", "A_ci", "B_ci", "reduced_chi2"):
+        assert (entry[key] is None) if mine[key] is None else entry[key] == pytest.approx(mine[key], rel=1e-9), key
 
 
 @pytest.mark.parametrize("shape", SHAPES)
