@@ -1,5 +1,5 @@
 """Write every number of the report from data/: paper/_generated/variables.json, table.md, fig1.md, presets.md,
-scaling.md, quick.md, shear_definitions.md, elliptic_factors.md, runs.md, variations.md.
+scaling.md, quick.md, shear_definitions.md, estimators.md, elliptic_factors.md, runs.md, variations.md.
 
     python paper/generate_variables.py
 
@@ -24,7 +24,7 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
                                         TRAJECTORY_COLUMNS, exclusion_reason, fit_slip_law, fit_table, letter_agreement,
-                                        partition_runs,
+                                        partition_runs, reduced_chi_square,
                                         slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
@@ -677,6 +677,38 @@ def shear_definitions_markdown(rows, base_factor):
     return "\n".join(lines) + "\n\nLayer k is the slab between (k − 1) d and k d above the base.\n"
 
 
+def estimators_markdown(rows, base_factor):
+    """A and B of each shape's fitted runs by three least-squares estimators: on y (ours), on log y,
+    and on y weighted by the runs' batch-means errors; with each one's chi^2 per degree of freedom."""
+    lines, notes = ["| shape | least squares | runs | A | B | χ² per degree of freedom |", "|" + "---|" * 6], []
+    for shape, factor in (("elongated", base_factor), ("regular", 1.0)):
+        fitted = partition_runs(rows, shape=shape, elliptic_factor=factor)[0]
+        if len(fitted) < MIN_FIT_POINTS:
+            continue
+        errors = [row.get("slip_number_sem", math.nan) for row in fitted]
+        estimators = [("on y, unweighted (ours)", {}), ("on log y", {"log_space": True})]
+        if all(math.isfinite(error) and error > 0 for error in errors):
+            estimators.append(("on y, weighted by 1/σ²", {"errors": errors}))
+        spans = []
+        for label, options in estimators:
+            fit = fit_slip_law([wall_ratio(row) for row in fitted], [row["slip_number"] for row in fitted], **options)
+            chi2 = reduced_chi_square(fitted, fit.A, fit.B)
+            lines.append(f"| {shape} | {label} | {len(fitted)} | {number(fit.A)} {interval(fit.A_ci)} "
+                         f"| {number(fit.B)} {interval(fit.B_ci)} | {NOT_AVAILABLE if chi2 is None else number(chi2)} |")
+            spans.append((fit.A, fit.B))
+        (A_low, A_high), (B_low, B_high) = [(min(v), max(v)) for v in zip(*spans)]
+        letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+        notes.append(f"{shape}: A spans {number(A_low)}–{number(A_high)} and B {number(B_low)}–{number(B_high)} "
+                     f"over the estimators; the letter's A = {number(letter_A)} is {number(letter_A / A_high, 2)}× "
+                     f"the largest, and its B = {number(letter_B)} "
+                     + (f"lies {B_low - letter_B:.2f} below the smallest." if letter_B < B_low else
+                        f"lies {letter_B - B_high:.2f} above the largest." if letter_B > B_high else
+                        "lies inside the span."))
+    if len(lines) == 2:
+        return "```{note}\nNo shape has three fitted runs yet.\n```\n"
+    return "\n".join(lines) + "\n\n" + " ".join(notes) + "\n"
+
+
 def _write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -696,6 +728,7 @@ def main():
     _write(paths.GENERATED / "elliptic_factors.md", elliptic_factors_markdown(raw["fits"], factors))
     rows, base = read_rows(paths.runs_csv()), base_columns(paths.preset())
     _write(paths.GENERATED / "shear_definitions.md", shear_definitions_markdown(rows, base["elliptic_factor"]))
+    _write(paths.GENERATED / "estimators.md", estimators_markdown(rows, base["elliptic_factor"]))
     _write(paths.GENERATED / "scaling.md", scaling_markdown(rows, base))
     _write(paths.GENERATED / "runs.md", runs_markdown(rows, base))
     _write(paths.GENERATED / "variations.md", variations_markdown(rows, base, raw["fits"]))

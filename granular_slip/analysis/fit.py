@@ -173,15 +173,15 @@ def _power(x, A, B):
     return A * x ** B
 
 
-def _estimate(x, y, log_space):
+def _estimate(x, y, log_space, errors=None):
     A, B = _log_line(x, y)
     if log_space:
         return A, B
-    (A, B), _ = curve_fit(_power, x, y, p0=(A, B), xtol=1e-12, ftol=1e-12, maxfev=10000)
+    (A, B), _ = curve_fit(_power, x, y, p0=(A, B), sigma=errors, xtol=1e-12, ftol=1e-12, maxfev=10000)
     return float(A), float(B)
 
 
-def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=False):
+def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=False, errors=None):
     """Fit v_slip / (gamma_dot_w d) = A (r / (1 - r))^B (method in the module docstring).
 
     Parameters
@@ -196,6 +196,9 @@ def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=Fals
         Seed of the resampling generator.
     log_space : bool
         Least squares on log y instead of y.
+    errors : array_like of shape (n_points,), optional
+        Standard errors of the slip numbers, each finite and > 0: weighted least squares on y,
+        min sum ((y_i - A x_i^B) / errors_i)^2 (not with ``log_space``). Default: unweighted.
 
     Returns
     -------
@@ -205,7 +208,8 @@ def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=Fals
     ------
     ValueError
         Fewer than 3 points, r outside (0, 1), a slip number <= 0 or not
-        finite, arrays of different shapes, or n_bootstrap < 0.
+        finite, arrays of different shapes, n_bootstrap < 0, errors not > 0 or
+        given with ``log_space``.
 
     Examples
     --------
@@ -218,24 +222,30 @@ def fit_slip_law(ratio, slip_number, *, n_bootstrap=2000, seed=0, log_space=Fals
     x_ratio, y = _validated(ratio, slip_number)
     if isinstance(n_bootstrap, bool) or int(n_bootstrap) != n_bootstrap or n_bootstrap < 0:
         raise ValueError(f"fit_slip_law: n_bootstrap must be an integer >= 0, got {n_bootstrap!r}")
+    if errors is not None:
+        errors = np.asarray(errors, dtype=np.float64)
+        if log_space or errors.shape != y.shape or not np.all(np.isfinite(errors) & (errors > 0)):
+            raise ValueError(f"fit_slip_law: errors must be finite and > 0, one per point, and only without "
+                             f"log_space; got shape {errors.shape} (points: {y.shape}), log_space={log_space}")
     x = x_ratio / (1.0 - x_ratio)
-    A, B = _estimate(x, y, log_space)
+    A, B = _estimate(x, y, log_space, errors)
     model = _power(x, A, B)
     residuals = np.log(y) - np.log(model) if log_space else y - model
-    samples = _bootstrap(x, y, log_space, int(n_bootstrap), np.random.default_rng(seed))
+    samples = _bootstrap(x, y, log_space, int(n_bootstrap), np.random.default_rng(seed), errors)
     tails = 100 * np.array([(1 - CONFIDENCE) / 2, (1 + CONFIDENCE) / 2])
     if samples.shape[0]:
         A_ci, B_ci = np.percentile(samples[:, 0], tails), np.percentile(samples[:, 1], tails)
     else:
         A_ci = B_ci = np.full(2, np.nan)
-    space = "log y (closed-form line in log-log)" if log_space else "y (scipy curve_fit, Levenberg-Marquardt)"
+    space = ("log y (closed-form line in log-log)" if log_space else
+             "y (scipy curve_fit, Levenberg-Marquardt" + (", weighted by 1/error^2)" if errors is not None else ")"))
     method = (f"least squares on {space}; {CONFIDENCE:.0%} percentile bootstrap over "
               f"{samples.shape[0]} resamples of the points (seed {seed})")
     return SlipLawFit(A=A, B=B, A_ci=A_ci, B_ci=B_ci, residuals=residuals, n_points=int(x.shape[0]),
                       n_bootstrap=int(samples.shape[0]), method=method)
 
 
-def _bootstrap(x, y, log_space, n_bootstrap, rng):
+def _bootstrap(x, y, log_space, n_bootstrap, rng, errors=None):
     """(n_bootstrap, 2) refitted (A, B) of resamples with replacement."""
     n = x.shape[0]
     samples = []
@@ -248,7 +258,7 @@ def _bootstrap(x, y, log_space, n_bootstrap, rng):
         pick = rng.integers(0, n, n)
         if np.unique(x[pick]).shape[0] < 2:
             continue
-        samples.append(_estimate(x[pick], y[pick], log_space))
+        samples.append(_estimate(x[pick], y[pick], log_space, None if errors is None else errors[pick]))
     return np.array(samples, dtype=np.float64).reshape(-1, 2)
 
 

@@ -79,6 +79,10 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             ours = (f"| {shape} | layers 2-4 (ours) | slab centres in [1 d, 4 d] | {entry['n_points']} | "
                     f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | ")
             assert ours in (ROOT / "paper" / "_generated" / "shear_definitions.md").read_text()
+            ours = (f"| {shape} | on y, unweighted (ours) | {entry['n_points']} | "  # the estimators refit our law
+                    f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | "
+                    f"{generate_variables.number(entry['B'])} {generate_variables.interval(entry['B_ci'])} | ")
+            assert ours in (ROOT / "paper" / "_generated" / "estimators.md").read_text()
     base_factor = table["elongated"]["elliptic_factor"] if "elongated" in table else None
     if base_factor is not None and table["elongated"]["A"] is not None:
         entry = table["elongated"]

@@ -137,6 +137,23 @@ def test_the_same_trajectory_counts_once():
     assert len(partition_runs([*rows, other], shape="elongated", elliptic_factor=1.5)[0]) == 6
 
 
+def test_weighted_fit_follows_the_errors():
+    r = np.array([0.3, 0.5, 0.6, 0.8, 0.9])
+    y = slip_law(r, 2.2, 0.42)
+    exact = fit_slip_law(r, y, n_bootstrap=0, errors=np.full(5, 0.1))
+    assert (exact.A, exact.B) == pytest.approx((2.2, 0.42), rel=1e-8)
+    y_out = y.copy()
+    y_out[2] *= 3.0  # an outlier
+    unweighted = fit_slip_law(r, y_out, n_bootstrap=0)
+    ignored = fit_slip_law(r, y_out, n_bootstrap=0, errors=[1e-3, 1e-3, 1e6, 1e-3, 1e-3])
+    assert abs(unweighted.A - 2.2) > 0.1  # the outlier pulls the unweighted fit ...
+    assert (ignored.A, ignored.B) == pytest.approx((2.2, 0.42), rel=1e-6)  # ... not one that knows its error
+    assert "weighted" in ignored.method and "weighted" not in unweighted.method
+    for errors, kwargs in (([0.1, 0.1, 0.0, 0.1, 0.1], {}), ([0.1] * 4, {}), ([0.1] * 5, {"log_space": True})):
+        with pytest.raises(ValueError, match="errors must be finite and > 0"):
+            fit_slip_law(r, y, n_bootstrap=0, errors=errors, **kwargs)
+
+
 def test_reduced_chi_square_is_zero_on_the_law_and_one_on_its_noise():
     rows = [dict(row, slip_number_sem=0.05) for row in _rows()[:5]]  # e0..e4: on the law A=2.2, B=0.42
     assert reduced_chi_square(rows, 2.2, 0.42) == pytest.approx(0.0, abs=1e-20)
