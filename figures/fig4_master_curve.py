@@ -75,7 +75,7 @@ def main():
     residual.set_ylabel("rel. residual")
     what = "left out of fits: not steady, not flowing, or mu_w/mu_pw outside (0, 1)"
     what += f"; {hidden} left-out runs off the axes" if hidden else ""
-    what += f"; {twins} run(s) the same trajectory as another (g or rho_p x 2^k), drawn once" if twins else ""
+    what += f"; {twins} run(s) the same trajectory as another (rho_p x 2^k or g x 4^k), drawn once" if twins else ""
     common.annotate(figure, rows, what)
     common.save(figure, STEM)
     return 0

@@ -480,7 +480,8 @@ def scaling_markdown(rows, base):
     note = "".join(
         f" g = {number(a['gravity'])}, ρ<sub>p</sub> = {number(a['density'])} and g = {number(b['gravity'])}, "
         f"ρ<sub>p</sub> = {number(b['density'])} are one trajectory, bit for bit (their slip numbers, μ<sub>w</sub> and "
-        "solver iterations are equal): their g and their ρ<sub>p</sub> differ by powers of two, which scale every number "
+        "solver iterations are equal): their ρ<sub>p</sub> differ by a power of two and their g by a power of four, "
+        "which scale every number "
         "exactly, so the fits count them once." for a, b in twins)
     return "\n".join(lines) + "\n\nIn brackets: the difference from the base case (first row)." + note + "\n"
 

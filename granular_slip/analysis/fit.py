@@ -18,10 +18,11 @@ the spread of fits through subsets of the same points (3 points give at most 4
 distinct fits): below :data:`FEW_POINTS` it understates the uncertainty, and
 the report says so beside such a fit.
 
-Goodness of fit. The fit is unweighted, but each run's slip number has a standard error by
-batch means (``slip_number_sem``, :mod:`granular_slip.chute_run`); `reduced_chi_square` of the
-fitted law against them is about 1 when the law holds within the errors, and larger when the
-points scatter about it more than their own noise.
+Goodness of fit. The published fit is unweighted (``errors`` weights it), but each run's
+slip number has a standard error by batch means (``slip_number_sem``,
+:mod:`granular_slip.chute_run`); `reduced_chi_square` of the fitted law against them is
+about 1 when the law holds within the errors, and larger when the points scatter about it
+more than their own noise.
 
 Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
 enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
@@ -41,8 +42,9 @@ from scipy.optimize import curve_fit
 from granular_slip.campaign import PRESETS, read_rows
 
 #: Columns equal, bit for bit, in two rows that are one trajectory in units of d, sqrt(d / g) and
-#: rho_p: runs whose g or rho_p differ by a power of two, which scales every number exactly. Two
-#: chaotic flows that are not the same never agree in all of them.
+#: rho_p: runs whose rho_p differ by a power of two or g by a power of four (the time step goes as
+#: 1/sqrt(g)), which scales every number exactly. Two chaotic flows that are not the same never
+#: agree in all of them.
 TRAJECTORY_COLUMNS = ("shape", "elliptic_factor", "mu_pw", "angle_deg", "height", "length", "slip_number", "mu_w",
                       "steps", "unconverged_steps", "iterations_mean")
 #: The start of the reason `partition_runs` gives a run left out as the twin of another.
