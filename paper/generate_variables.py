@@ -582,7 +582,7 @@ def _collapse_variables(rows, base, table):
     if residuals is None or not residuals[0]:
         return {"collapse": NOT_AVAILABLE}
     varied, alone = residuals
-    each = ", ".join(f"{run_label(row, base).split(', ', 2)[-1]} {z:+.1f}" for row, _, z in varied)
+    each = "; ".join(f"{run_label(row, base).split(', ', 1)[1]} {z:+.1f}" for row, _, z in varied)
     return {"collapse": (f"residual from the fit, in standard errors: {each}; the μ<sub>pw</sub> series: rms "
                          f"{_rms([z for _, _, z in alone]):.1f}")}
 
