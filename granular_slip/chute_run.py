@@ -344,6 +344,11 @@ def bed_height_from_profile(profiles):
     return float(np.sum(phi) * width / bulk_solid_fraction(y, phi))
 
 
+def _slip_number(wall, diameter):
+    """v_slip / (gamma_dot_w d) of a computed WallSlip (NaN without shear)."""
+    return wall.v_slip / (wall.shear_rate * diameter) if wall.shear_rate else math.nan
+
+
 #: Consecutive batches of the averaging window's frames (equal up to one frame) whose slip numbers
 #: give the standard error of the window's slip number by batch means (``slip_number_sem``).
 SLIP_BATCHES = 5
@@ -379,13 +384,13 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     batches = ([WallSlip(grid, config.particles.density).compute(window[part[0]:part[-1] + 1])
                 for part in np.array_split(np.arange(len(window)), SLIP_BATCHES)]
                if len(window) >= SLIP_BATCHES else [])
-    batch_slip = [b.v_slip / (b.shear_rate * d) if b.shear_rate else math.nan for b in batches]
+    batch_slip = [_slip_number(b, d) for b in batches]
     summary.update({
         "v_slip": wall.v_slip, "v_sliding": wall.v_sliding, "v_rolling": wall.v_rolling,
         "gamma_dot_wall": wall.shear_rate, "mu_w": verdict.traction_ratio, "mu_pw": config.base.friction,
         "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
         "wall_sliding_fraction": wall.sliding_fraction, "wall_points_per_grain": wall.points_per_grain,
-        "slip_number": wall.v_slip / (wall.shear_rate * d) if wall.shear_rate else math.nan,
+        "slip_number": _slip_number(wall, d),
         "slip_number_sem": float(np.std(batch_slip, ddof=1) / math.sqrt(SLIP_BATCHES)) if batches else math.nan,
         "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
         "mean_velocity": float(np.mean(series["mean_velocity"][series["time"] >= series["time"][-1]

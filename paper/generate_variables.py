@@ -24,7 +24,7 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
                                         TRAJECTORY_COLUMNS, exclusion_reason, fit_slip_law, fit_table, letter_agreement,
-                                        partition_runs, reduced_chi_square,
+                                        normalized_residuals, partition_runs, reduced_chi_square,
                                         slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
@@ -564,9 +564,9 @@ def _master_curve_residuals(rows, base, table):
     if entry is None or entry["A"] is None:
         return None
     varied, alone = [], []
-    for row in partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]:
-        fit = slip_law(wall_ratio(row), entry["A"], entry["B"])
-        item = (row, row["slip_number"] / fit - 1, (row["slip_number"] - fit) / row.get("slip_number_sem", math.nan))
+    fitted = partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]
+    for row, z in zip(fitted, normalized_residuals(fitted, entry["A"], entry["B"])):
+        item = (row, row["slip_number"] / slip_law(wall_ratio(row), entry["A"], entry["B"]) - 1, float(z))
         differs = any(row[column] != base[column] for column in ("angle_deg", "height", "gravity", "density"))
         (varied if differs else alone).append(item)
     return sorted(varied, key=lambda item: run_order(item[0])), alone

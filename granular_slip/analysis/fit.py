@@ -368,6 +368,25 @@ def fit_runs(rows, *, shape=None, elliptic_factor=None, steady_only=True, n_boot
                         n_bootstrap=n_bootstrap, seed=seed, log_space=log_space)
 
 
+def normalized_residuals(rows, A, B):
+    """(y - A x^B) / sigma of each row: its slip number's distance from the law (A, B) in its own
+    standard errors (``slip_number_sem``; NaN for a row without one).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of runs.csv with ``slip_number``, ``mu_w``, ``mu_pw`` and ``slip_number_sem``.
+    A, B : float
+
+    Returns
+    -------
+    ndarray of shape (n_rows,)
+    """
+    errors = np.array([row.get("slip_number_sem", math.nan) for row in rows], dtype=np.float64)
+    model = slip_law([wall_ratio(row) for row in rows], A, B)
+    return (np.array([row["slip_number"] for row in rows], dtype=np.float64) - model) / errors
+
+
 def reduced_chi_square(rows, A, B):
     """chi^2 per degree of freedom of the slip law (A, B) against rows and their standard errors.
 
@@ -388,9 +407,7 @@ def reduced_chi_square(rows, A, B):
     errors = np.array([row.get("slip_number_sem", math.nan) for row in rows], dtype=np.float64)
     if len(rows) < 3 or not np.all(np.isfinite(errors) & (errors > 0)):
         return None
-    model = slip_law([wall_ratio(row) for row in rows], A, B)
-    normalized = (np.array([row["slip_number"] for row in rows]) - model) / errors
-    return float(np.sum(normalized ** 2) / (len(rows) - 2))
+    return float(np.sum(normalized_residuals(rows, A, B) ** 2) / (len(rows) - 2))
 
 
 def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
