@@ -6,8 +6,9 @@ figures/out/fig2_stress_ratios.png and .pdf. Panels: |sigma_xy / sigma_yy|,
 the runs of the preset's base case (shape, elliptic factor, H, g, rho_p) at
 mu_pw = 0.8. With compression positive and flow along +x, sigma_xy < 0: the
 first two are drawn as magnitudes, as in the letter. Dotted: tan theta
-(first two panels) and 1 (last two). Runs that are not steady and flowing are
-drawn grey and dashed.
+(first two panels) and 1 (last two). Shaded: plus or minus the profiles' batch-means
+error (<name>_sem, granular_slip.chute_run.summarize). Runs that are not steady
+and flowing are drawn grey and dashed.
 """
 import math
 import sys
@@ -48,8 +49,10 @@ def main():
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=colours[row["angle_deg"]])
         label = rf"$\theta$ = {row['angle_deg']:g}°" + ("" if steady else common.EXCLUDED_MARK)
         for axis, (name, _, magnitude, reference) in zip(axes, PANELS):
-            values = profile[name][inside]
-            axis.plot(np.abs(values) if magnitude else values, height, label=label, **style)
+            values = np.abs(profile[name][inside]) if magnitude else profile[name][inside]
+            axis.plot(values, height, label=label, **style)
+            error = profile[f"{name}_sem"][inside]
+            axis.fill_betweenx(height, values - error, values + error, color=style["color"], alpha=0.2, linewidth=0)
             if reference == "tan":
                 axis.axvline(math.tan(math.radians(row["angle_deg"])), linestyle=":", linewidth=0.7,
                              color=style["color"])

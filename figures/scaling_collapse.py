@@ -6,7 +6,8 @@ every run that differs from it only in g or rho_p
 (granular_slip.analysis.scaling). In units of d_p, sqrt(d_p / g) and rho_p
 they should fall on one curve up to the run-to-run scatter of a chaotic flow.
 Panels: (a) v_x / sqrt(g d) against y / d; (b) sigma_yy / (rho_p g d) against
-y / d with the base case's weight above each height, cos(theta) times the integral of phi (the
+y / d, shaded by its batch-means error (profiles stress_sem), with the base case's weight above
+each height, cos(theta) times the integral of phi (the
 momentum balance of a steady, fully developed flow); (c) the
 dimensionless wall quantities of each run divided by the base case's, the slip number's with
 one standard error of the ratio (both runs' batch-means errors, runs.csv slip_number_sem).
@@ -42,7 +43,9 @@ def main():
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=f"C{k}")
         label = f"g = {g:g} m/s², ρ_p = {rho:g} kg/m³" + ("" if steady else common.EXCLUDED_MARK)
         velocity.plot(profile["velocity"][inside, 0] / math.sqrt(g * d), height, label=label, **style)
-        normal.plot(profile["stress"][inside, 1, 1] / (rho * g * d), height, **style)
+        sigma, error = profile["stress"][inside, 1, 1] / (rho * g * d), profile["stress_sem"][inside, 1, 1] / (rho * g * d)
+        normal.plot(sigma, height, **style)
+        normal.fill_betweenx(height, sigma - error, sigma + error, color=style["color"], alpha=0.2, linewidth=0)
     if base is not None and common.profiles(base) is not None:
         profile = common.profiles(base)
         y, phi = profile["y"] / common.diameter(base), profile["solid_fraction"]

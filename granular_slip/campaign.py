@@ -20,7 +20,7 @@ TOML files to ``data/configs/<preset>/`` and run resumably:
 * runs execute in local processes (``jobs``) or on a Dask cluster
   (``scheduler``, needs the ``campaign`` extra: dask.distributed);
 * after each run, its wall scalars are added to ``runs.csv`` and its profiles
-  written to ``profiles/<name>.npz`` (both atomically), so the processed
+  written to ``profiles/<name>.npz`` with their batch-means errors (both atomically), so the processed
   results can be committed as they arrive;
 * several campaign processes may share one data/ directory: a run is taken by
   one process at a time (a lock file beside its run file, the others skip it)
@@ -41,8 +41,8 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import (PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path, run_chute,
-                                     saved_flow_time)
+from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path,
+                                     run_chute, saved_flow_time)
 from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.io.runfile import RunFileError, read_run_header
 from granular_slip.simulation import SimulationError
@@ -286,9 +286,9 @@ def _cell(column, value):
 
 
 def write_profiles(path, arrays):
-    """A run's profiles (dict of name to array, see PROFILE_UNITS) as an .npz
-    with a ``units`` table."""
-    table = np.array([f"{name}={units}" for name, units in PROFILE_UNITS.items()])
+    """A run's profiles and their errors (dict of name to array, see PROFILE_UNITS and
+    PROFILE_ERROR_UNITS) as an .npz with a ``units`` table."""
+    table = np.array([f"{name}={units}" for name, units in {**PROFILE_UNITS, **PROFILE_ERROR_UNITS}.items()])
     with atomic_write(path) as temporary:
         with open(temporary, "wb") as handle:
             np.savez(handle, units=table, **arrays)
@@ -377,7 +377,8 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
         except SimulationError as exc:
             return {"_failure": str(exc)}
     profiles = summary.pop("_profiles")
-    summary["_profile_arrays"] = {key: np.asarray(getattr(profiles, key)) for key in PROFILE_UNITS}
+    summary["_profile_arrays"] = {**{key: np.asarray(getattr(profiles, key)) for key in PROFILE_UNITS},
+                                  **summary.pop("_profile_sem")}
     return summary
 
 

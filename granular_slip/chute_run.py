@@ -13,7 +13,8 @@ Sampling during the flow (times counted from the tilt):
 * at the end, profiles and wall quantities from the window's samples, with the
   steady-state verdict of :mod:`granular_slip.analysis.steady`; the wall friction
   mu_w is the window's base traction ratio from the series (every step), see
-  :func:`summarize`.
+  :func:`summarize`. The slip number and every profile carry a batch-means
+  standard error (``slip_number_sem``, ``<profile>_sem``).
 
 A complete run file is never run again: resumed, it is summarized anew by the
 current analysis (:func:`summarize_run_file`), which is how a campaign records
@@ -350,8 +351,26 @@ def _slip_number(wall, diameter):
 
 
 #: Consecutive batches of the averaging window's frames (equal up to one frame) whose slip numbers
-#: give the standard error of the window's slip number by batch means (``slip_number_sem``).
+#: and profiles give the standard errors of the window's by batch means (``slip_number_sem``,
+#: ``<profile>_sem``).
 SLIP_BATCHES = 5
+
+
+def _batch_error(values):
+    """Standard error of the mean of :data:`SLIP_BATCHES` batch values, along axis 0 (NaN where
+    a batch is NaN, all NaN without batches)."""
+    return np.std(values, axis=0, ddof=1) / math.sqrt(SLIP_BATCHES)
+
+
+def _profile_errors(profiles, batches):
+    """``<name>_sem`` of every profile but y (see :data:`PROFILE_ERROR_UNITS`): the batch-means
+    standard error of each slab's value, an array of the profile's shape (NaN without batches)."""
+    errors = {}
+    for name in PROFILE_ERROR_UNITS:
+        profile = name.removesuffix("_sem")
+        errors[name] = (_batch_error(np.stack([np.asarray(getattr(b.profiles, profile)) for b in batches]))
+                        if batches else np.full(np.shape(getattr(profiles, profile)), math.nan))
+    return errors
 
 
 def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost):
@@ -364,7 +383,9 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     ``slip_number_sem`` is the standard error of the slip number by batch means: the window's
     frames are split into :data:`SLIP_BATCHES` consecutive batches, and the standard deviation of
     their slip numbers is divided by sqrt(SLIP_BATCHES), which holds when batches are uncorrelated
-    (NaN for a window of fewer frames than batches).
+    (NaN for a window of fewer frames than batches). ``_profile_sem`` holds the same error of each
+    profile, slab by slab: the profile stresses average single-step contact forces of the frames
+    (one step in ``sampling_interval / dt``), whose sampling error this is.
     ``cost`` holds ``steps``, ``unconverged_steps`` and ``iterations_mean``.
     """
     d, g = config.particles.diameter, config.chute.gravity
@@ -391,7 +412,7 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
         "pressure_wall": wall.pressure, "inertial_number_wall": wall.inertial_number,
         "wall_sliding_fraction": wall.sliding_fraction, "wall_points_per_grain": wall.points_per_grain,
         "slip_number": _slip_number(wall, d),
-        "slip_number_sem": float(np.std(batch_slip, ddof=1) / math.sqrt(SLIP_BATCHES)) if batches else math.nan,
+        "slip_number_sem": float(_batch_error(batch_slip)) if batches else math.nan,
         "flow_rate": profiles.flow_rate, "flow_rate_no_slip": profiles.flow_rate_no_slip(wall.v_slip),
         "mean_velocity": float(np.mean(series["mean_velocity"][series["time"] >= series["time"][-1]
                                                                - config.run.averaging_window])),
@@ -403,6 +424,7 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
         "wall_seconds_per_simulated_second": wall_seconds / (cost["steps"] * config.dt()),
     })
     summary["_profiles"] = profiles
+    summary["_profile_sem"] = _profile_errors(profiles, batches)
     return summary
 
 
@@ -411,6 +433,8 @@ PROFILE_UNITS = {
     "stress": "Pa", "pressure": "Pa", "shear_stress": "Pa", "mu_star": "1", "sxy_over_syy": "1",
     "sxy_over_syx": "1", "syy_over_sxx": "1", "shear_rate": "1/s", "inertial_number": "1",
 }
+#: The batch-means standard error of every profile but y, in its units (see :func:`summarize`).
+PROFILE_ERROR_UNITS = {f"{name}_sem": units for name, units in PROFILE_UNITS.items() if name != "y"}
 WALL_UNITS = {
     "v_slip": "m/s", "v_sliding": "m/s", "v_rolling": "m/s", "gamma_dot_wall": "1/s", "mu_w": "1", "mu_pw": "1",
     "pressure_wall": "Pa", "inertial_number_wall": "1", "slip_number": "1", "slip_number_sem": "1",
@@ -425,6 +449,7 @@ def results_tables(summary, window, config):
     """(profiles, wall) dicts of (value, units) for the run file."""
     profiles = summary["_profiles"]
     table = {name: (np.asarray(getattr(profiles, name)), units) for name, units in PROFILE_UNITS.items()}
+    table.update({name: (summary["_profile_sem"][name], units) for name, units in PROFILE_ERROR_UNITS.items()})
     wall = {name: (float(summary[name]), units) for name, units in WALL_UNITS.items()}
     return table, wall
 
@@ -591,7 +616,8 @@ def window_summaries(config, path, window, ends):
     Returns
     -------
     list of dict
-        One summary per end, in order (without the profiles), each with ``window_end`` [s].
+        One summary per end, in order (as :func:`summarize`'s, with ``_profiles`` and
+        ``_profile_sem``), each with ``window_end`` [s].
 
     Raises
     ------
@@ -613,7 +639,6 @@ def window_summaries(config, path, window, ends):
         kept = series_all["time"] <= end * (1 + 1e-12)
         summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()},
                                     _window_frames(run.frames, run.frames[0].time, settings))
-        summary.pop("_profiles")
         summaries.append({"window_end": float(end), **summary})
     return summaries
 

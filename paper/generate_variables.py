@@ -17,14 +17,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import scipy.stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "figures"))
+import common  # noqa: E402  (figures/common.py: in_bed, the slabs of a flowing bed)
 import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
-from granular_slip.analysis.fit import (CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
+from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
                                         TRAJECTORY_COLUMNS, exclusion_reason, fit_slip_law, fit_table, letter_agreement,
-                                        normalized_residuals, partition_runs, reduced_chi_square,
+                                        chi_square_bound, normalized_residuals, partition_runs, reduced_chi_square,
                                         slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
@@ -32,6 +34,7 @@ from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HST
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
+from granular_slip.analysis.stress_balance import wall_slab_balance  # noqa: E402
 from granular_slip.chute_run import SLIP_BATCHES  # noqa: E402
 from granular_slip.campaign import PRESETS, base_columns, preset_configs, read_rows, run_label, run_order  # noqa: E402
 from granular_slip.config import RunConfig  # noqa: E402
@@ -111,6 +114,38 @@ def _profile_band_means(rows, names):
     return means
 
 
+def _profile_error_variables(rows):
+    """The profiles' batch-means errors over the independent steady runs (partition_runs), and
+    sigma_yy of the wall slab against the weight above it (analysis.stress_balance), with a verdict:
+    is the scatter of the wall stress its sampling error (chi^2 per run below analysis.fit.chi_square_bound)?"""
+    stress_errors, ratio_errors, balances = [], [], []
+    for row in partition_runs(rows)[0]:
+        profile = common.profiles(row)
+        if profile is None or "stress_sem" not in profile:
+            continue
+        bed = common.in_bed(profile)
+        stress_errors.append(float(np.median(profile["stress_sem"][bed, 1, 1] / profile["stress"][bed, 1, 1])))
+        ratio_errors.append(float(np.nanmedian(profile["syy_over_sxx_sem"][bed])))
+        balances.append(wall_slab_balance(profile, row["density"], row["gravity"], row["angle_deg"]))
+    if not balances:
+        return {name: NOT_AVAILABLE for name in ("profile_stress_error_median", "syy_over_sxx_error_median",
+                                                 "wall_slab_n", "wall_slab_ratio_range", "wall_slab_residual_range",
+                                                 "wall_slab_chi2", "wall_slab_verdict")}
+    residuals = [b.residual for b in balances]
+    chi2 = float(np.mean(np.square(residuals)))
+    bound = chi_square_bound(len(residuals))
+    verdict = ("within its sampling error: the profile stresses carry the weight, and their scatter is the "
+               "sampling of single-step forces" if chi2 <= bound else
+               "beyond its sampling error: the profile stresses miss the weight by more than sampling explains")
+    return {"profile_stress_error_median": percent(float(np.median(stress_errors))),
+            "syy_over_sxx_error_median": number(float(np.median(ratio_errors)), 2),
+            "wall_slab_n": str(len(balances)),
+            "wall_slab_ratio_range": interval((min(b.ratio for b in balances), max(b.ratio for b in balances))),
+            "wall_slab_residual_range": f"{min(residuals):+.1f} to {max(residuals):+.1f}",
+            "wall_slab_chi2": f"{number(chi2, 2)}, the {percent(CHI2_QUANTILE)} bound {number(bound, 2)}",
+            "wall_slab_verdict": verdict}
+
+
 def _shear_exponents(rows):
     """Per run with profiles, the exponent n of gamma_dot ~ (h - y)^n (granular_slip.analysis.shear)."""
     exponents = []
@@ -182,10 +217,12 @@ def _fit_variables(table, shape):
 
 
 def _chi2_text(entry):
-    """A fit's chi^2 per degree of freedom over its runs' standard errors, "9.64 (11 degrees of freedom)"."""
+    """A fit's chi^2 per degree of freedom over its runs' standard errors, with the bound a law holding
+    within them stays below: "9.64 (11 degrees of freedom; the law's 95 % bound 4.8)"."""
     if entry.get("reduced_chi2") is None:
         return NOT_AVAILABLE
-    return f"{number(entry['reduced_chi2'])} ({entry['n_points'] - 2} degrees of freedom)"
+    return (f"{number(entry['reduced_chi2'])} ({entry['n_points'] - 2} degrees of freedom; "
+            f"the law's {percent(CHI2_QUANTILE)} bound {number(entry['reduced_chi2_bound'], 2)})")
 
 
 def _hstop_variables():
@@ -236,6 +273,7 @@ def _configuration_variables(preset):
         "duration": number(r.duration), "averaging_window": number(r.averaging_window),
         "lengthening": _lengthening_rule(preset),
         "sampling_interval": number(r.sampling_interval), "slab_width": number(r.slab_width),
+        "sample_steps": str(round(r.sampling_interval / base.dt())),
         "near_wall_low": number(NEAR_WALL[0]), "near_wall_high": number(NEAR_WALL[1]),
         "mu_pw_values": ", ".join(sorted({number(cfg.base.friction) for cfg in configs}, key=float)),
     }
@@ -355,6 +393,10 @@ def variables():
                           else "none")
     out.update(_collapse_variables(rows, base_columns(preset), table))
     out["slip_batches"] = str(SLIP_BATCHES)
+    out["slip_batches_dof"] = str(SLIP_BATCHES - 1)
+    out["chi2_expected"] = number((SLIP_BATCHES - 1) / (SLIP_BATCHES - 3), 2)
+    out["chi2_confidence"] = percent(CHI2_QUANTILE)
+    out.update(_profile_error_variables(rows))
     errors = [row["slip_number_sem"] / row["slip_number"] for row in steady
               if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
     out["slip_error_median"] = percent(float(np.median(errors)) if errors else None)
@@ -607,8 +649,12 @@ def variations_markdown(rows, base, table):
     series, z = [relative for _, relative, _ in alone], [z for _, _, z in alone]
     scale = (f"The {len(series)} runs that vary only μ<sub>pw</sub> scatter about the same fit by "
              f"{min(series):+.0%} to {max(series):+.0%} (rms {_rms(series):.0%}), "
-             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {_rms(z):.1f}; "
-             "1 if the fitted form held and the errors were the whole scatter).")
+             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {_rms(z):.1f}). If the fitted form held and "
+             f"the errors were the whole scatter, each residual in standard errors would be a t with "
+             f"{SLIP_BATCHES - 1} degrees of freedom (the errors are estimates from {SLIP_BATCHES} batches): rms "
+             f"{math.sqrt((SLIP_BATCHES - 1) / (SLIP_BATCHES - 3)):.1f}, beyond "
+             f"±{scipy.stats.t.ppf(0.975, SLIP_BATCHES - 1):.1f} in 5 % of runs and beyond "
+             f"±{scipy.stats.t.ppf(0.995, SLIP_BATCHES - 1):.1f} in 1 %.")
     return (f"Fit: the {base['shape']} grain's ({len(varied) + len(alone)} runs, the ones below included).\n\n"
             + "\n".join(lines) + "\n\n" + scale + "\n")
 

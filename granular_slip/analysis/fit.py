@@ -20,9 +20,11 @@ the report says so beside such a fit.
 
 Goodness of fit. The published fit is unweighted (``errors`` weights it), but each run's
 slip number has a standard error by batch means (``slip_number_sem``,
-:mod:`granular_slip.chute_run`); `reduced_chi_square` of the fitted law against them is
-about 1 when the law holds within the errors, and larger when the points scatter about it
-more than their own noise.
+:mod:`granular_slip.chute_run`); `reduced_chi_square` of the fitted law against them says
+whether the points scatter about it more than their own noise. The errors are themselves
+estimates from a few batches, so that under the law each term (residual / error)^2 is t^2
+with ``SLIP_BATCHES - 1`` degrees of freedom: the reduced chi^2 is then about 2 (for 5
+batches), not 1, and heavy tailed; `chi_square_bound` gives its 95 % quantile.
 
 Selecting runs. A run of ``runs.csv`` (see :mod:`granular_slip.campaign`)
 enters a fit when it is steady and flowing (:mod:`granular_slip.analysis.steady`)
@@ -40,6 +42,7 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from granular_slip.campaign import PRESETS, read_rows
+from granular_slip.chute_run import SLIP_BATCHES
 
 #: Columns equal, bit for bit, in two rows that are one trajectory in units of d, sqrt(d / g) and
 #: rho_p: runs whose rho_p differ by a power of two or g by a power of four (the time step goes as
@@ -56,6 +59,8 @@ LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
 LETTER_TOLERANCE_A, LETTER_TOLERANCE_B = 0.15, 0.05
 #: Probability of the bootstrap intervals.
 CONFIDENCE = 0.95
+#: Quantile of the reduced chi^2 that a law holding within the errors stays below (`chi_square_bound`).
+CHI2_QUANTILE = 0.95
 #: Below this many points a bootstrap interval is the spread of a few subset fits, not a confidence interval.
 FEW_POINTS = 5
 #: Draws of degenerate resamples allowed, as a multiple of n_bootstrap, before giving up.
@@ -400,9 +405,9 @@ def reduced_chi_square(rows, A, B):
     Returns
     -------
     float or None
-        sum(((y - A x^B) / sigma)^2) / (n - 2); about 1 when the law holds and the errors
-        are the whole scatter, larger when the law misses the points. None when a row has no
-        positive, finite error or with fewer than 3 rows.
+        sum(((y - A x^B) / sigma)^2) / (n - 2): below `chi_square_bound` (n - 2) when the law
+        holds and the errors are the whole scatter, larger when the law misses the points.
+        None when a row has no positive, finite error or with fewer than 3 rows.
     """
     errors = np.array([row.get("slip_number_sem", math.nan) for row in rows], dtype=np.float64)
     if len(rows) < 3 or not np.all(np.isfinite(errors) & (errors > 0)):
@@ -410,15 +415,54 @@ def reduced_chi_square(rows, A, B):
     return float(np.sum(normalized_residuals(rows, A, B) ** 2) / (len(rows) - 2))
 
 
+def chi_square_bound(degrees_of_freedom, *, batches=SLIP_BATCHES, quantile=CHI2_QUANTILE, draws=100_000, seed=0):
+    """The reduced chi^2 that a law holding within batch-means errors stays below with
+    probability ``quantile``.
+
+    With each error estimated from ``batches`` batches, each term (residual / error)^2 is
+    t^2 with ``batches - 1`` degrees of freedom (mean (b - 1) / (b - 3), 2 for 5 batches):
+    the bound is the ``quantile`` of the mean of ``degrees_of_freedom`` such terms, drawn
+    ``draws`` times (seeded, so the same for a seed). The correlation of a fit's residuals
+    through its two parameters is neglected.
+
+    Parameters
+    ----------
+    degrees_of_freedom : int
+        Terms averaged, >= 1: the points less the fitted parameters.
+    batches : int
+        Batches of each error, >= 2.
+    quantile : float
+        In (0, 1).
+    draws : int
+        Samples of the mean, >= 1000.
+    seed : int
+
+    Returns
+    -------
+    float
+    """
+    if not (isinstance(degrees_of_freedom, int) and degrees_of_freedom >= 1):
+        raise ValueError(f"chi_square_bound: degrees_of_freedom must be an integer >= 1, got {degrees_of_freedom!r}")
+    if not (isinstance(batches, int) and batches >= 2):
+        raise ValueError(f"chi_square_bound: batches must be an integer >= 2, got {batches!r}")
+    if not 0 < quantile < 1:
+        raise ValueError(f"chi_square_bound: quantile must lie in (0, 1), got {quantile!r}")
+    if not (isinstance(draws, int) and draws >= 1000):
+        raise ValueError(f"chi_square_bound: draws must be an integer >= 1000, got {draws!r}")
+    terms = np.random.default_rng(seed).standard_t(batches - 1, size=(draws, degrees_of_freedom)) ** 2
+    return float(np.quantile(terms.mean(axis=1), quantile))
+
+
 def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
     fitted, excluded = partition_runs(rows, shape=shape, elliptic_factor=elliptic_factor)
     entry = {"shape": shape, "elliptic_factor": elliptic_factor, "n_points": len(fitted),
              "n_excluded": len(excluded), "A": None, "B": None, "A_ci": None, "B_ci": None, "method": None,
-             "reduced_chi2": None}
+             "reduced_chi2": None, "reduced_chi2_bound": None}
     if len(fitted) >= 3:
         fit = fit_runs(fitted, n_bootstrap=n_bootstrap, seed=seed)
         entry.update(A=fit.A, B=fit.B, A_ci=[float(v) for v in fit.A_ci], B_ci=[float(v) for v in fit.B_ci],
-                     method=fit.method, reduced_chi2=reduced_chi_square(fitted, fit.A, fit.B))
+                     method=fit.method, reduced_chi2=reduced_chi_square(fitted, fit.A, fit.B),
+                     reduced_chi2_bound=chi_square_bound(len(fitted) - 2))
     return entry
 
 
@@ -443,7 +487,8 @@ def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
         each with ``shape``, ``elliptic_factor``, ``n_points``, ``n_excluded``,
         ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats), ``method`` and
         ``reduced_chi2`` (`reduced_chi_square` over the runs' batch-means errors, None
-        without them); the fit values are None with fewer than 3 eligible runs. A
+        without them) and ``reduced_chi2_bound`` (`chi_square_bound` of its degrees of
+        freedom); the fit values are None with fewer than 3 eligible runs. A
         group without any run is absent.
 
     Raises

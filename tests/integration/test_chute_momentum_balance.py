@@ -15,6 +15,7 @@ import pytest
 from _chute_configs import write_config
 
 from granular_slip.analysis.steady import MOMENTUM_BALANCE, VELOCITY_DRIFT
+from granular_slip.analysis.stress_balance import wall_slab_balance, wall_slab_weight
 from granular_slip.chute_run import run_chute
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
@@ -126,16 +127,16 @@ def test_lowest_slab_stress_matches_the_weight_above_it(flowing):
     config = run_file.config
     theta = math.radians(config.chute.angle_deg)
     profiles = run_file.profiles
-    phi, stress = profiles["solid_fraction"], profiles["stress"]
-    width = profiles["y"][1] - profiles["y"][0]
+    stress = profiles["stress"]
     # slab average of rho g cos(theta) integral_y^top phi, phi uniform within each slab
-    above = config.particles.density * config.chute.gravity * width * (phi[0] / 2 + np.sum(phi[1:]))
+    above = wall_slab_weight(profiles["y"], profiles["solid_fraction"], config.particles.density,
+                             config.chute.gravity, config.chute.angle_deg)
     # the expectation takes phi uniform within the wall slab, which the layering of grains on a flat
     # base breaks (phi varies by tens of per cent across the first diameter), and the profile
     # stresses average single-step impulses over the window's snapshots (sampling error of several
     # per cent; measured 4 % and 12 % in slab 0 with two solver settings): 20 % still catches a
     # wrong normalisation, a sign error or a missing mirror branch (which halves slab 0's stress)
-    assert stress[0, 1, 1] == pytest.approx(above * math.cos(theta), rel=0.20)
+    assert stress[0, 1, 1] == pytest.approx(above, rel=0.20)
     assert -stress[0, 0, 1] / stress[0, 1, 1] == pytest.approx(math.tan(theta), rel=0.20)
 
 

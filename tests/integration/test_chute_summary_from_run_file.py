@@ -8,7 +8,7 @@ import pytest
 from _chute_configs import SMALL, write_config
 
 from granular_slip.campaign import RESULT_COLUMNS, read_rows
-from granular_slip.chute_run import SLIP_BATCHES, run_chute, summarize_run_file, window_summaries
+from granular_slip.chute_run import PROFILE_ERROR_UNITS, SLIP_BATCHES, run_chute, summarize_run_file, window_summaries
 from granular_slip.cli import main
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
@@ -94,6 +94,27 @@ def test_slip_number_error_is_the_spread_of_the_windows_batches(finished):
     expected = np.std(slips, ddof=1) / math.sqrt(SLIP_BATCHES)
     assert summary["slip_number_sem"] == pytest.approx(expected, rel=1e-12)
     assert 0 < summary["slip_number_sem"] < abs(summary["slip_number"])
+
+
+def test_profile_errors_are_the_spread_of_the_windows_batches(finished):
+    config, path, _ = finished
+    profiles = load_run(path).profiles
+    window = config.run.averaging_window
+    batch = window / SLIP_BATCHES
+    ends = [config.run.duration - window + (k + 1) * batch for k in range(SLIP_BATCHES)]
+    parts = [part["_profiles"] for part in window_summaries(config, path, batch, ends)]
+    # a window's slabs reach 2 d above its highest grain, so a batch alone may have fewer slabs
+    # than the window, whose grid its error uses: the slabs up to the lowest top are the same
+    n = min(part.grid.n_slabs for part in parts)
+    assert n >= profiles["y"].size - 1  # the highest grain of a batch is within a slab of the window's
+    for name in ("solid_fraction", "velocity", "stress", "syy_over_sxx"):
+        batches = np.stack([getattr(part, name)[:n] for part in parts])
+        expected = np.std(batches, axis=0, ddof=1) / math.sqrt(SLIP_BATCHES)
+        np.testing.assert_allclose(profiles[f"{name}_sem"][:n], expected, rtol=1e-12, atol=0, err_msg=name)
+    assert set(PROFILE_ERROR_UNITS) <= set(profiles)
+    inside = profiles["solid_fraction"] > 0.3
+    stress, error = profiles["stress"][inside, 1, 1], profiles["stress_sem"][inside, 1, 1]
+    assert np.all((error > 0) & (error < stress))  # a real spread, smaller than the stress itself
 
 
 def test_windows_outside_the_frames_are_refused(finished):

@@ -6,10 +6,12 @@ in place, as ``make report`` does.
 """
 import importlib.util
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,6 +104,15 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
                         f"{generate_variables.number(row['slip_number_sem'], 2)} {generate_variables.number(predicted)} "
                         f"{row['slip_number'] / predicted - 1:+.0%} "
                         f"{(row['slip_number'] - predicted) / row['slip_number_sem']:+.1f}") in pages["results"]
+    ratios = []  # sigma_yy of the wall slab over the weight above it, recomputed from the profiles
+    for row in partition_runs(read_rows(paths.runs_csv()))[0]:
+        with np.load(paths.profile_npz(row["name"])) as profile:
+            phi, width = profile["solid_fraction"], profile["y"][1] - profile["y"][0]
+            weight = (row["density"] * row["gravity"] * math.cos(math.radians(row["angle_deg"])) * width
+                      * (phi[0] / 2 + np.sum(phi[1:])))
+            ratios.append(profile["stress"][0, 1, 1] / weight)
+    assert (f"σ_yy is {generate_variables.interval((min(ratios), max(ratios)))} of the weight above it over "
+            f"{len(ratios)} independent steady runs") in pages["results"]
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     assert all("{{" not in text for text in pages.values())

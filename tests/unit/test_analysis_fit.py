@@ -5,9 +5,11 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from granular_slip.analysis import fit as module_under_test
-from granular_slip.analysis.fit import fit_runs, fit_slip_law, fit_table, partition_runs, reduced_chi_square, slip_law
+from granular_slip.analysis.fit import (chi_square_bound, fit_runs, fit_slip_law, fit_table, partition_runs,
+                                        reduced_chi_square, slip_law)
 from granular_slip.campaign import PARAMETER_COLUMNS, RESULT_COLUMNS, write_rows
 from granular_slip.cli import main
 
@@ -216,3 +218,30 @@ def test_command_line_prints_and_writes_the_table(tmp_path, capsys):
 def test_docstring_examples_run():
     result = doctest.testmod(module_under_test)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_chi_square_bound_of_one_term_is_the_f_quantile():
+    # one term (z / s)^2 with s^2 a mean of 4 squares is F(1, 4); the 95 % quantile of 1e5 draws
+    # scatters by 1.0 % over seeds (measured over 10), hence 4 %
+    assert chi_square_bound(1) == pytest.approx(scipy.stats.f.ppf(0.95, 1, 4), rel=0.04)
+
+
+def test_chi_square_bound_with_exact_errors_is_the_chi_square_quantile():
+    # 2000 batches: the errors are all but exact; spread over seeds 0.2 %, hence 1 %
+    assert chi_square_bound(10, batches=2000) == pytest.approx(scipy.stats.chi2.ppf(0.95, 10) / 10, rel=0.01)
+
+
+def test_chi_square_bound_of_estimated_errors_exceeds_that_of_exact_ones():
+    # t^2 with 4 degrees of freedom has mean 2: the bound under 5-batch errors is far above chi^2's
+    assert chi_square_bound(12) > 2 * scipy.stats.chi2.ppf(0.95, 12) / 12
+    assert chi_square_bound(12, seed=3) == chi_square_bound(12, seed=3)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"degrees_of_freedom": 0}, "degrees_of_freedom"),
+                                          ({"degrees_of_freedom": 2.0}, "degrees_of_freedom"),
+                                          ({"degrees_of_freedom": 3, "batches": 1}, "batches"),
+                                          ({"degrees_of_freedom": 3, "quantile": 1.0}, "quantile"),
+                                          ({"degrees_of_freedom": 3, "draws": 10}, "draws")])
+def test_chi_square_bound_refuses_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=f"chi_square_bound: {name} must"):
+        chi_square_bound(**kwargs)
