@@ -358,7 +358,7 @@ SLIP_BATCHES = 5
 
 def _batch_error(values):
     """Standard error of the mean of :data:`SLIP_BATCHES` batch values, along axis 0 (NaN where
-    a batch is NaN, all NaN without batches)."""
+    a batch is NaN)."""
     return np.std(values, axis=0, ddof=1) / math.sqrt(SLIP_BATCHES)
 
 
