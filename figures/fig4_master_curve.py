@@ -24,6 +24,8 @@ COLOURS = {"elongated": "C0", "regular": "C3"}
 #: Symbols of the elongated elliptic factors, the preset's base factor first.
 ELONGATED_MARKERS = ("o", "s", "^", "D", "v")
 EXCLUDED_MARKERS = {"elongated": "D", "regular": "s"}
+#: The lower end of the slip-number axis, as a fraction of the lowest point drawn.
+BELOW_LOWEST_POINT = 0.2
 
 
 def main():
@@ -33,6 +35,7 @@ def main():
     curve, residual = figure.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 1)})
     ratio = np.linspace(0.005, 0.995, 400)
     hidden = twins = 0
+    drawn = []  # slip numbers of every point drawn, for the axis range
     for shape in ("elongated", "regular"):
         colour = COLOURS[shape]
         groups = _groups(table, shape)
@@ -45,6 +48,7 @@ def main():
             name = shape if shape == "regular" else f"elongated ef {entry['elliptic_factor']:g}"
             curve.errorbar(x, y, yerr=error, fmt=marker, color=colour, mfc=face, elinewidth=0.5, capsize=0,
                            label=f"{name} ({len(x)} runs)")
+            drawn.extend(y)
             if entry["A"] is None:
                 continue
             main_fit = key == shape
@@ -66,7 +70,10 @@ def main():
         if excluded:
             curve.plot(x[drawable], y[drawable], EXCLUDED_MARKERS[shape], label=f"{shape}, left out",
                        **common.EXCLUDED_STYLE)
+            drawn.extend(y[drawable])
     curve.set_yscale("log")
+    if drawn:  # the laws fall without bound as r -> 0, where no run lies: the axis ends a little below the runs
+        curve.set_ylim(bottom=BELOW_LOWEST_POINT * min(drawn))
     curve.set_xlim(0, 1)
     curve.set_ylabel(r"$v_{slip} / (\dot\gamma_w d_p)$")
     figure.legend(*curve.get_legend_handles_labels(), loc="outside upper center", ncol=2, fontsize=4.5)
