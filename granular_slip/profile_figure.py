@@ -1,4 +1,5 @@
-"""The figure of a run's profiles: velocity, solid fraction, rotation, stress ratios, inertial number.
+"""The figure of a run's profiles: velocity, solid fraction, rotation, stress ratios, inertial number,
+each shaded by its batch-means error when the run file holds it.
 
 Heights are in units of the mean diameter d_p of the configuration. The figure
 is drawn with matplotlib's Agg canvas (no pyplot, no display) and written
@@ -49,27 +50,41 @@ def profiles_figure(profiles, units, *, diameter, tan_theta, title):
     FigureCanvasAgg(figure)
     axes = figure.subplots(1, 5, sharey=True)
     panels = (
-        (np.asarray(profiles["velocity"])[:, 0], f"$v_x$ [{units['velocity']}]"),
-        (profiles["solid_fraction"], r"solid fraction $\phi$"),
-        (profiles["omega"], rf"$\omega$ [{units['omega']}]"),
+        ("velocity", f"$v_x$ [{units['velocity']}]"),
+        ("solid_fraction", r"solid fraction $\phi$"),
+        ("omega", rf"$\omega$ [{units['omega']}]"),
     )
-    for axis, (values, label) in zip(axes, panels):
-        axis.plot(values, height, marker=".")
+    for axis, (name, label) in zip(axes, panels):
+        _plot(axis, profiles, name, height)
         axis.set_xlabel(label)
     ratios = axes[3]
     for name, label in _RATIOS:
-        ratios.plot(profiles[name], height, marker=".", label=label)
+        _plot(ratios, profiles, name, height, label=label)
     for sign in (1, -1):  # sigma_xy < 0 for flow along +x with compression positive
         ratios.axvline(sign * tan_theta, color="black", linestyle=":", label=r"$\pm\tan\theta$" if sign > 0 else None)
     ratios.set_xlabel("stress ratios")
     ratios.legend(fontsize="small")
-    axes[4].plot(profiles["inertial_number"], height, marker=".")
+    _plot(axes[4], profiles, "inertial_number", height)
     axes[4].set_xlabel("inertial number $I$")
     axes[0].set_ylabel("$y / d_p$")
     for axis in axes:
         axis.grid(alpha=0.3)
     figure.suptitle(title)
     return figure
+
+
+def _plot(axis, profiles, name, height, label=None):
+    """One profile against height (its x component for velocity), shaded by its batch-means error
+    ``<name>_sem`` when the run file holds one (those written before the errors do not)."""
+    def first(values):
+        values = np.asarray(values)
+        return values[:, 0] if values.ndim == 2 else values
+
+    values = first(profiles[name])
+    line, = axis.plot(values, height, marker=".", label=label)
+    if f"{name}_sem" in profiles:
+        error = first(profiles[f"{name}_sem"])
+        axis.fill_betweenx(height, values - error, values + error, color=line.get_color(), alpha=0.2, linewidth=0)
 
 
 def write_profiles_figure(run, path):
