@@ -117,6 +117,16 @@ def test_profile_errors_are_the_spread_of_the_windows_batches(finished):
     assert np.all((error > 0) & (error < stress))  # a real spread, smaller than the stress itself
 
 
+def test_a_window_of_fewer_frames_than_batches_has_no_errors(finished):
+    config, path, _ = finished
+    short = (SLIP_BATCHES - 1) * config.run.sampling_interval
+    (summary,) = window_summaries(config, path, short, [config.run.duration])
+    assert math.isfinite(summary["slip_number"]) and math.isnan(summary["slip_number_sem"])
+    profiles = summary["_profiles"]
+    for name, error in summary["_profile_sem"].items():
+        assert error.shape == np.shape(getattr(profiles, name.removesuffix("_sem"))) and np.all(np.isnan(error)), name
+
+
 def test_windows_outside_the_frames_are_refused(finished):
     config, path, _ = finished
     with pytest.raises(ValueError, match=r"must lie in the run .* every sample: \[0\.030"):
