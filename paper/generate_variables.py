@@ -25,7 +25,7 @@ import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
 from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
-                                        TRAJECTORY_COLUMNS, exclusion_reason, fit_slip_law, fit_table, letter_agreement,
+                                        TRAJECTORY_COLUMNS, fit_slip_law, fit_table, letter_agreement,
                                         chi_square_bound, normalized_residuals, partition_runs, reduced_chi_square,
                                         slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402

@@ -15,7 +15,7 @@ import pytest
 from _chute_configs import write_config
 
 from granular_slip.analysis.steady import MOMENTUM_BALANCE, VELOCITY_DRIFT
-from granular_slip.analysis.stress_balance import wall_slab_balance, wall_slab_weight
+from granular_slip.analysis.stress_balance import wall_slab_weight
 from granular_slip.chute_run import run_chute
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
