@@ -24,10 +24,10 @@ import common  # noqa: E402  (figures/common.py: in_bed, the slabs of a flowing 
 import paths  # noqa: E402  (figures/paths.py: the one module of paths)
 
 from granular_slip.analysis import steady as steady_state  # noqa: E402
-from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B,  # noqa: E402
-                                        TRAJECTORY_COLUMNS, fit_slip_law, fit_table, letter_agreement,
-                                        chi_square_bound, normalized_residuals, partition_runs, reduced_chi_square,
-                                        slip_law, wall_ratio)
+from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, LETTER_SLIP_LAWS,  # noqa: E402
+                                        LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, TRAJECTORY_COLUMNS, chi_square_bound,
+                                        fit_slip_law, fit_table, letter_agreement, normalized_residuals,
+                                        partition_runs, reduced_chi_square, slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
                                           fit_hstop_asymptote, read_hstop)
