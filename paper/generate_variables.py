@@ -134,9 +134,10 @@ def _profile_error_variables(rows):
     residuals = [b.residual for b in balances]
     chi2 = float(np.mean(np.square(residuals)))
     bound = chi_square_bound(len(residuals))
-    verdict = ("within its sampling error: the profile stresses carry the weight, and their scatter is the "
-               "sampling of single-step forces" if chi2 <= bound else
-               "beyond its sampling error: the profile stresses miss the weight by more than sampling explains")
+    verdict = ("That is within the sampling error: the profile stresses carry the weight, and their scatter is "
+               "the sampling of single-step forces" if chi2 <= bound else
+               "That is beyond the sampling error: the profile stresses miss the weight by more than sampling "
+               "explains")
     return {"profile_stress_error_median": percent(float(np.median(stress_errors))),
             "syy_over_sxx_error_median": number(float(np.median(ratio_errors)), 2),
             "wall_slab_n": str(len(balances)),
