@@ -488,7 +488,11 @@ def campaign_status(preset, *, root):
     list of dict
         One per run, by name: ``name``, ``state`` (one of :data:`RUN_STATES`), ``flow_time`` [s]
         simulated so far (its row's duration, or its checkpoint's; 0 before the flow, NaN with
-        neither) and ``slip_number`` (NaN without a row).
+        neither), ``duration`` [s] (the flow time of its row, else of its configuration),
+        ``wall_seconds`` [s] spent so far (its checkpoint's, else its row's, NaN with neither),
+        ``remaining_seconds`` [s], the wall time its checkpoint's flow is still short of
+        ``duration`` at the rate so far, deposit included (NaN without a checkpoint in the flow),
+        and ``slip_number`` (NaN without a row).
     """
     root, spec = Path(root), PRESETS[preset]
     out_dir, run_dir = root / "processed" / preset, root / "runs" / preset
@@ -500,8 +504,15 @@ def campaign_status(preset, *, root):
         run_path = run_dir / f"{name}.h5"
         saved = checkpoint_path(run_path)
         flow_time = row["duration"] if row else math.nan
+        wall_seconds = row["wall_seconds"] if row else math.nan
+        duration = row["duration"] if row else config.run.duration
+        remaining = math.nan
         if saved.exists():
-            flow_time = saved_flow_time(load_checkpoint(saved), config.dt())
+            state = load_checkpoint(saved)
+            flow_time, wall_seconds = saved_flow_time(state, config.dt()), float(state["wall_seconds"])
+            duration = max(duration, RunConfig.from_toml(state["config_toml"]).run.duration)
+            if flow_time > 0:
+                remaining = wall_seconds / flow_time * max(duration - flow_time, 0.0)
         if name in failed:
             state = "failed"
         elif row is not None and _recorded(out_dir, name, config, spec.max_extensions):
@@ -512,7 +523,8 @@ def campaign_status(preset, *, root):
             state = "interrupted"
         else:
             state = "pending" if row is None else "to lengthen"
-        status.append({"name": name, "state": state, "flow_time": float(flow_time),
+        status.append({"name": name, "state": state, "flow_time": float(flow_time), "duration": float(duration),
+                       "wall_seconds": float(wall_seconds), "remaining_seconds": float(remaining),
                        "slip_number": row["slip_number"] if row else math.nan})
     return status
 

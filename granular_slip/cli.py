@@ -20,6 +20,7 @@ atomically, so a failed command leaves none behind.
 """
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -202,11 +203,15 @@ def _campaign(args):
     if args.status:
         status = campaign_status(args.preset, root=args.data)
         width = max(len(entry["name"]) for entry in status)
-        print(f"{'run':<{width}}  {'state':<11}  flow time [s]  slip number")
+        print(f"{'run':<{width}}  {'state':<11}  flow time [s]  of [s]  wall [h]  left [h]  slip number")
         for entry in status:
-            print(f"{entry['name']:<{width}}  {entry['state']:<11}  {entry['flow_time']:>13.3f}  {entry['slip_number']:.4g}")
+            print(f"{entry['name']:<{width}}  {entry['state']:<11}  {entry['flow_time']:>13.3f}  "
+                  f"{entry['duration']:>6.3g}  {entry['wall_seconds'] / 3600:>8.2f}  "
+                  f"{entry['remaining_seconds'] / 3600:>8.2f}  {entry['slip_number']:.4g}")
         counts = [f"{sum(e['state'] == state for e in status)} {state}" for state in RUN_STATES]
-        print(f"campaign {args.preset}: {len(status)} runs: " + ", ".join(counts))
+        spent = sum(e["wall_seconds"] for e in status if math.isfinite(e["wall_seconds"])) / 3600
+        print(f"campaign {args.preset}: {len(status)} runs: " + ", ".join(counts)
+              + f"; {spent:.1f} wall hours so far")
         return
     done = run_campaign(args.preset, root=args.data, jobs=args.jobs, scheduler=args.scheduler,
                         progress=args.progress, only=args.only)
@@ -295,7 +300,9 @@ def build_parser():
     campaign.add_argument("--only", nargs="+", metavar="NAME",
                           help="run only these runs (file stems in data/configs/PRESET/)")
     campaign.add_argument("--status", action="store_true",
-                          help="print where each run stands (done, failed, running, ...) and run nothing")
+                          help="print where each run stands (done, failed, running, ...), its flow time, the wall "
+                               "hours spent and, for a run with a checkpoint in the flow, left at the rate so far "
+                               "(deposit included); run nothing")
     campaign.set_defaults(handler=_campaign)
 
     fit = commands.add_parser("fit", help="fit v_slip/(gamma_dot d) = A (r/(1-r))^B to a campaign's runs")

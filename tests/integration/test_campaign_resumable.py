@@ -2,6 +2,7 @@
 ``only`` restricts the runs (in its order) and rejects unknown names, and a run another
 campaign process holds is left to it."""
 import fcntl
+import math
 
 import numpy as np
 import pytest
@@ -177,14 +178,33 @@ def test_the_status_says_where_each_run_stands(monkeypatch, tmp_path):
         chute_run.execute(progress=False)
     (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == first]
     assert (entry["state"], entry["flow_time"]) == ("interrupted", 0.0)
+    assert entry["wall_seconds"] > 0 and math.isnan(entry["remaining_seconds"])  # no rate before the flow
+    assert entry["duration"] == campaign.preset_configs("tiny")[first].run.duration
+    flowing = ChuteRun(campaign.preset_configs("tiny")[second], run_dir / f"{second}.h5")
+    original_second = flowing.sim.step
+
+    def step_in_the_flow():  # this one dies 150 steps into the flow, after a checkpoint there
+        if flowing.phase == "flow" and flowing.sim.step_count - flowing.tilt_step >= 150:
+            raise KeyboardInterrupt
+        return original_second()
+
+    flowing.sim.step = step_in_the_flow
+    with pytest.raises(KeyboardInterrupt):
+        flowing.execute(progress=False)
+    (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == second]
+    assert entry["state"] == "interrupted" and 0 < entry["flow_time"] < entry["duration"]
+    rate = entry["wall_seconds"] / entry["flow_time"]  # wall seconds per simulated second, deposit included
+    assert entry["remaining_seconds"] == pytest.approx(rate * (entry["duration"] - entry["flow_time"]), rel=1e-12)
     with open(run_dir / f"{first}.h5.lock", "a") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
         assert states()[first] == "running"
     run_campaign("tiny", root=tmp_path, jobs=1, progress=False)
     status = campaign.campaign_status("tiny", root=tmp_path)
     rows = {row["name"]: row for row in read_rows(tmp_path / "processed" / "tiny" / "runs.csv")}
-    assert [(e["state"], e["flow_time"], e["slip_number"]) for e in status] == [
-        ("done", rows[name]["duration"], rows[name]["slip_number"]) for name in (first, second)]
+    assert [(e["state"], e["flow_time"], e["slip_number"], e["wall_seconds"]) for e in status] == [
+        ("done", rows[name]["duration"], rows[name]["slip_number"], rows[name]["wall_seconds"])
+        for name in (first, second)]
+    assert all(math.isnan(e["remaining_seconds"]) for e in status)
     monkeypatch.setitem(PRESETS, "tiny", Preset(description=TINY.description, variations=TINY.variations,
                                                 base=checkpointing.base, max_extensions=1))
     assert states() == {first: "to lengthen", second: "to lengthen"}  # neither tiny run is steady
