@@ -14,7 +14,10 @@ Sampling during the flow (times counted from the tilt):
   steady-state verdict of :mod:`granular_slip.analysis.steady`; the wall friction
   mu_w is the window's base traction ratio from the series (every step), see
   :func:`summarize`. The slip number and every profile carry a batch-means
-  standard error (``slip_number_sem``, ``<profile>_sem``).
+  standard error (``slip_number_sem``, ``<profile>_sem``). The profiles' contact
+  stress averages the single-step forces of the window's frames, or, with
+  ``run.contact_stress = "every_step"``, the forces of every step: each window
+  frame then keeps the mean contact stress of its sampling interval beside it.
 
 A complete run file is never run again: resumed, it is summarized anew by the
 current analysis (:func:`summarize_run_file`), which is how a campaign records
@@ -25,14 +28,14 @@ Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 engine state; ``resume=True`` continues from it bit for bit. When the run
 completes, the checkpoint gives way to its end state ``RUN.h5.end_state`` (the
 same record at the last step). A run can be lengthened: resumed with a
-configuration whose run.duration and run.averaging_window alone are larger, the
-trajectory continues bit for bit from the checkpoint of an interrupted run or
-from the end state of a complete one, provided the new window starts after that
-state. A run that starts afresh removes the end state of an earlier run at its
-path. Besides `collect_provenance`'s record, the run
-file's provenance holds ``status`` ("running" or "complete"), ``bed_height_m``,
-``settled_at_rest`` and the solver cost of the steps so far: ``steps``,
-``unconverged_steps``, ``iterations_mean``.
+configuration whose run.duration and run.averaging_window alone are larger (its
+run.contact_stress, which only observes, may change too), the trajectory
+continues bit for bit from the checkpoint of an interrupted run or from the end
+state of a complete one, provided the new window starts after that state. A run
+that starts afresh removes the end state of an earlier run at its path. Besides
+`collect_provenance`'s record, the run file's provenance holds ``status``
+("running" or "complete"), ``bed_height_m``, ``settled_at_rest`` and the solver
+cost of the steps so far: ``steps``, ``unconverged_steps``, ``iterations_mean``.
 """
 import math
 import sys
@@ -48,11 +51,13 @@ from granular_slip.config import ConfigError, RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, write_run
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip, bulk_solid_fraction
+from granular_slip.sampling.profiles import contact_stress_sums
 
 #: Deposition continues past settle_duration until at rest, at most this many times longer.
 MAX_SETTLE_FACTOR = 4.0
-#: Keys of [run] a resumed run may lengthen (see ChuteRun._check_extension).
-EXTENDABLE_KEYS = ("duration", "averaging_window")
+#: Keys of [run] a lengthened run may change (see ChuteRun._check_extension): its flow and window,
+#: and how its new window's contact stress is averaged, which only observes the flow.
+EXTENDABLE_KEYS = ("duration", "averaging_window", "contact_stress")
 #: The steady-state verdict fits lines through the window's samples: it needs at least this many.
 MIN_WINDOW_SAMPLES = 3
 
@@ -104,6 +109,10 @@ class ChuteRun:
         self.settled_at_rest = False
         self.series = {name: [] for name in SERIES_UNITS}
         self.frames = []
+        self.frame_stress = []  # beside each frame: its interval's mean contact stress sums, or None
+        self.every_step_stress = run.contact_stress == "every_step"
+        self._stress_sum = np.zeros((0, 4))
+        self._stress_steps = 0
         self.wall_seconds = 0.0
         self._interval = []
         self.restored_from = None
@@ -174,8 +183,32 @@ class ChuteRun:
         if flow_step % self.sample_every == 0:
             self._sample(flow_step)
         in_window = flow_step > self.flow_steps - self.window_steps
-        if flow_step % self.snapshot_every == 0 or (in_window and flow_step % self.sample_every == 0):
+        window_sample = in_window and flow_step % self.sample_every == 0
+        if self.every_step_stress and self._closes_in_window(flow_step):
+            self._add_step_stress()
+        if flow_step % self.snapshot_every == 0 or window_sample:
             self.frames.append(sim.frame())
+            self.frame_stress.append(self._take_interval_stress() if self.every_step_stress and window_sample
+                                     else None)
+
+    def _closes_in_window(self, flow_step):
+        """Whether the sample that ends this step's sampling interval is a frame of the window."""
+        closing = -(-flow_step // self.sample_every) * self.sample_every
+        return self.flow_steps - self.window_steps < closing <= self.flow_steps
+
+    def _add_step_stress(self):
+        """Add this step's contact stress sums to those of the current sampling interval."""
+        sums = contact_stress_sums(self.sim.frame(), self.config.run.slab_width * self.config.particles.diameter)
+        if sums.shape[0] > self._stress_sum.shape[0]:
+            self._stress_sum = np.vstack([self._stress_sum, np.zeros((sums.shape[0] - self._stress_sum.shape[0], 4))])
+        self._stress_sum[: sums.shape[0]] += sums
+        self._stress_steps += 1
+
+    def _take_interval_stress(self):
+        """The mean contact stress sums per step of the sampling interval just ended; starts the next."""
+        mean = self._stress_sum / self._stress_steps
+        self._stress_sum, self._stress_steps = np.zeros((0, 4)), 0
+        return mean
 
     def _tilt(self):
         sim = self.sim
@@ -185,6 +218,7 @@ class ChuteRun:
         self.phase = "flow"
         self.tilt_step = sim.step_count
         self.frames.append(sim.frame())
+        self.frame_stress.append(None)
 
     def _grid(self):
         d = self.config.particles.diameter
@@ -225,6 +259,10 @@ class ChuteRun:
         """Frames sampled in the final averaging window."""
         return _window_frames(self.frames, self.tilt_step * self.sim.dt, self.config)
 
+    def window_stress(self):
+        """The every-step contact stress sums of the window's frames, or None (see :func:`summarize`)."""
+        return _window_stress(self.frames, self.frame_stress, self.tilt_step * self.sim.dt, self.config)
+
     def _series_arrays(self):
         return {name: (np.asarray(values, dtype=np.float64), SERIES_UNITS[name])
                 for name, values in self.series.items()}
@@ -232,8 +270,9 @@ class ChuteRun:
     def _finish(self):
         window = self.window_frames()
         summary = summarize(self.config, {n: np.asarray(v) for n, v in self.series.items()}, window,
-                            self.bed_height, self.settled_at_rest, self.wall_seconds, self._cost())
-        profiles, wall = results_tables(summary, window, self.config)
+                            self.bed_height, self.settled_at_rest, self.wall_seconds, self._cost(),
+                            contact_sums=self.window_stress())
+        profiles, wall = results_tables(summary)
         self._write("complete", profiles, wall)
         return summary
 
@@ -248,7 +287,8 @@ class ChuteRun:
                            "settled_at_rest": int(self.settled_at_rest), **self._cost()})
         write_run(self.path, config_toml=self.config.to_toml(), run_id=self.config.run_id(),
                   provenance=provenance, frames=self.frames or [self.sim.frame()],
-                  series=self._series_arrays(), profiles=profiles, wall=wall)
+                  series=self._series_arrays(), profiles=profiles, wall=wall,
+                  contact_stress=self.frame_stress if self.frames else None)
 
     # ---------------------------------------------------------- checkpoint
     def _checkpoint(self):
@@ -267,6 +307,8 @@ class ChuteRun:
             "wall_seconds": self.wall_seconds,
             "n_frames": len(self.frames),
             "interval": np.array(self._interval, dtype=np.float64).reshape(-1, 4),
+            "stress_sum": self._stress_sum,
+            "stress_steps": self._stress_steps,
             "config_toml": self.config.to_toml(),
         })
         state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
@@ -286,13 +328,17 @@ class ChuteRun:
         self._interval = [(int(it), bool(ok), float(normal), float(shear))
                           for it, ok, normal, shear in state["interval"]]
         self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
-        self.frames = list(load_run(self.path).frames[: state["n_frames"]]) if state["n_frames"] else []
+        run = load_run(self.path) if state["n_frames"] else None
+        self.frames = list(run.frames[: state["n_frames"]]) if run else []
+        self.frame_stress = list(run.contact_stress[: state["n_frames"]]) if run else []
+        if "stress_sum" in state:  # states saved before every-step contact stress have none under way
+            self._stress_sum, self._stress_steps = np.asarray(state["stress_sum"]), int(state["stress_steps"])
         self.restored_from = Path(saved)
 
     def _check_extension(self, config, state, saved):
         """Accept the state at ``saved``, of the run of ``config``, for this longer run: the
-        configurations may differ only in run.duration and run.averaging_window, and the new
-        window must start after the state (its samples are all still to come)."""
+        configurations may differ only in :data:`EXTENDABLE_KEYS`, and the new window must start
+        after the state (its samples are all still to come)."""
         mine, theirs = self.config.to_dict(), config.to_dict()
         for section in (mine, theirs):
             section["run"] = {k: v for k, v in section["run"].items() if k not in EXTENDABLE_KEYS}
@@ -373,7 +419,7 @@ def _profile_errors(profiles, batches):
     return errors
 
 
-def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost):
+def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds, cost, *, contact_sums=None):
     """Wall scalars, steady verdict and cost of a finished run, as a flat dict.
 
     ``mu_w`` is the base's tangential over normal traction averaged over the window from the
@@ -386,7 +432,10 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     (NaN for a window of fewer frames than batches). ``_profile_sem`` holds the same error of each
     profile, slab by slab: the profile stresses average single-step contact forces of the frames
     (one step in ``sampling_interval / dt``), whose sampling error this is.
-    ``cost`` holds ``steps``, ``unconverged_steps`` and ``iterations_mean``.
+    ``cost`` holds ``steps``, ``unconverged_steps`` and ``iterations_mean``. ``contact_sums``
+    (one array per window frame, ``run.contact_stress = "every_step"``) replaces the frames' own
+    contact stress in the profiles with the mean over each frame's sampling interval; the slabs
+    then reach at least as high as those sums.
     """
     d, g = config.particles.diameter, config.chute.gravity
     n_bodies = window[0].n_bodies if window else 0
@@ -399,10 +448,14 @@ def summarize(config, series, window, bed_height, settled_at_rest, wall_seconds,
     summary = {"run_id": config.run_id(), "duration": config.run.duration, "n_bodies": n_bodies, "bed_height": bed_height,
                "bed_height_over_d": bed_height / d, "settled_at_rest": settled_at_rest,
                **verdict.to_dict()}
-    grid = SlabGrid(config.run.slab_width * d, max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d)
-    wall = WallSlip(grid, config.particles.density, friction=config.base.friction).compute(window)
+    width = config.run.slab_width * d
+    top = max(float(np.max(f.positions[:, 1])) for f in window) + 2 * d
+    grid = SlabGrid(width, max(top, width * max((len(sums) for sums in contact_sums), default=0))
+                    if contact_sums is not None else top)
+    wall = WallSlip(grid, config.particles.density, friction=config.base.friction).compute(window, contact_sums)
     profiles = wall.profiles
-    batches = ([WallSlip(grid, config.particles.density).compute(window[part[0]:part[-1] + 1])
+    batches = ([WallSlip(grid, config.particles.density).compute(
+                    window[part[0]:part[-1] + 1], None if contact_sums is None else contact_sums[part[0]:part[-1] + 1])
                 for part in np.array_split(np.arange(len(window)), SLIP_BATCHES)]
                if len(window) >= SLIP_BATCHES else [])
     batch_slip = [_slip_number(b, d) for b in batches]
@@ -445,7 +498,7 @@ WALL_UNITS = {
 }
 
 
-def results_tables(summary, window, config):
+def results_tables(summary):
     """(profiles, wall) dicts of (value, units) for the run file."""
     profiles = summary["_profiles"]
     table = {name: (np.asarray(getattr(profiles, name)), units) for name, units in PROFILE_UNITS.items()}
@@ -463,13 +516,37 @@ def _step_counts(config):
             "settle_steps": round(run.settle_duration / dt)}
 
 
-def _window_frames(frames, tilt_time, config):
-    """The frames of the final averaging window (those of the samples), the flow starting at ``tilt_time``
-    and ending at ``config.run.duration``."""
+def _window_indices(frames, tilt_time, config):
+    """Indices of the frames of the final averaging window (those of the samples), the flow starting
+    at ``tilt_time`` and ending at ``config.run.duration``."""
     dt, steps = config.dt(), _step_counts(config)
     start, end = (steps["flow_steps"] - steps["window_steps"]) * dt, steps["flow_steps"] * dt
-    return [f for f in frames if start * (1 + 1e-12) < f.time - tilt_time <= end * (1 + 1e-12)
+    return [k for k, f in enumerate(frames) if start * (1 + 1e-12) < f.time - tilt_time <= end * (1 + 1e-12)
             and round((f.time - tilt_time) / dt) % steps["sample_every"] == 0]
+
+
+def _window_frames(frames, tilt_time, config):
+    """The frames of the final averaging window (see :func:`_window_indices`)."""
+    return [frames[k] for k in _window_indices(frames, tilt_time, config)]
+
+
+def _window_stress(frames, frame_stress, tilt_time, config):
+    """The every-step contact stress sums beside the window's frames, or None when
+    ``config.run.contact_stress`` is not "every_step".
+
+    Raises
+    ------
+    ValueError
+        If a frame of the window has none (its steps were not coarse-grained).
+    """
+    if config.run.contact_stress != "every_step":
+        return None
+    window = _window_indices(frames, tilt_time, config)
+    missing = [frames[k].time - tilt_time for k in window if frame_stress[k] is None]
+    if missing:
+        raise ValueError(f"run.contact_stress = 'every_step': {len(missing)} frames of the window (from "
+                         f"{min(missing):.6g} s) have no every-step contact stress")
+    return [frame_stress[k] for k in window]
 
 
 def summarize_run_file(config, path):
@@ -526,26 +603,26 @@ def _load_complete(path, config):
     return run
 
 
-def _summarize_loaded(config, run, series, window):
-    """:func:`summarize` of a loaded run's ``series`` and ``window`` frames, with its recorded
-    bed height, deposit verdict and cost."""
+def _summarize_loaded(config, run, series):
+    """:func:`summarize` of a loaded run's ``series`` over the window of ``config``, with its
+    recorded bed height, deposit verdict and cost."""
     provenance = run.provenance
     cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
-    return summarize(config, series, window, provenance["bed_height_m"], bool(provenance["settled_at_rest"]),
-                     provenance["wall_time_s"], cost)
+    tilt_time = run.frames[0].time
+    return summarize(config, series, _window_frames(run.frames, tilt_time, config), provenance["bed_height_m"],
+                     bool(provenance["settled_at_rest"]), provenance["wall_time_s"], cost,
+                     contact_sums=_window_stress(run.frames, run.contact_stress, tilt_time, config))
 
 
 def _summarize_again(config, run):
     """:func:`summarize_run_file` of a loaded complete run."""
     path, provenance = run.path, run.provenance
-    window = _window_frames(run.frames, run.frames[0].time, config)
-    summary = _summarize_loaded(config, run, {name: np.asarray(values) for name, values in run.series.items()},
-                                window)
-    profiles, wall = results_tables(summary, window, config)
+    summary = _summarize_loaded(config, run, {name: np.asarray(values) for name, values in run.series.items()})
+    profiles, wall = results_tables(summary)
     record = {**provenance, "summarized_by": collect_provenance(seed=config.run.seed, wall_time_s=0.0)["git_commit"]}
     series = {name: (np.asarray(values), run.units[f"series/{name}"]) for name, values in run.series.items()}
     write_run(path, config_toml=run.config_toml, run_id=run.run_id, provenance=record, frames=list(run.frames),
-              series=series, profiles=profiles, wall=wall)
+              series=series, profiles=profiles, wall=wall, contact_stress=run.contact_stress)
     return summary
 
 
@@ -637,8 +714,7 @@ def window_summaries(config, path, window, ends):
                              f"{_sampled_spans(run, config)} s")
         settings = RunConfig.from_dict({**data, "run": {**data["run"], "duration": end, "averaging_window": window}})
         kept = series_all["time"] <= end * (1 + 1e-12)
-        summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()},
-                                    _window_frames(run.frames, run.frames[0].time, settings))
+        summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()})
         summaries.append({"window_end": float(end), **summary})
     return summaries
 

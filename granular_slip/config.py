@@ -88,8 +88,8 @@ def _integer(default=MISSING, **bounds):
     return field(default=default, metadata={"rule": _Rule("integer", **bounds)})
 
 
-def _choice(default, *choices):
-    return field(default=default, metadata={"rule": _Rule("choice", choices=choices)})
+def _choice(default, *choices, optional=False):
+    return field(default=default, metadata={"rule": _Rule("choice", choices=choices, optional=optional)})
 
 
 class _Section:
@@ -252,6 +252,13 @@ class RunSettings(_Section):
         Seed of the random generator, >= 0.
     slab_width : float
         Width of the slabs of the profiles, in units of d_p [1], > 0.
+    contact_stress : {"every_step"} or None
+        How the profiles' contact stress averages the window. None (the default, and what the
+        paper campaign ran): the single-step contact forces of the window's sample frames, one
+        step in ``sampling_interval / dt``. ``"every_step"``: the contact forces of every step of
+        the window, each sampling interval's mean kept beside its frame; the kinematic profiles
+        and wall quantities are unchanged, the stresses lose most of their sampling error for
+        the cost of coarse-graining every step (``bench/RESULTS.md``).
     """
 
     section: ClassVar[str] = "run"
@@ -263,6 +270,7 @@ class RunSettings(_Section):
     checkpoint_interval: int = _integer(2000, ge=1)
     seed: int = _integer(0, ge=0)
     slab_width: float = _number(1.0, gt=0)
+    contact_stress: str | None = _choice(None, "every_step", optional=True)
 
     def __post_init__(self):
         super().__post_init__()

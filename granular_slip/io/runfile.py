@@ -27,6 +27,9 @@ carry their units in this tree. Layout of schema version 1::
         contact_normals      (n_contacts, 2)              [1]
         contact_impulses     (n_contacts, 2)              [N s/m]
         contact_arms         (n_contacts, 2, 2)           [m]
+        contact_stress_sums  (n_slabs, 4)                 [N m/m] optional: the mean over the
+                             snapshot's sampling interval of every step's contact stress sums,
+                             slabs from the base (run.contact_stress = "every_step")
     /profiles/<name>         arrays of any shape, units given by the writer (optional group)
     /wall/<name>             0-d datasets, units given by the writer (optional group)
 
@@ -119,6 +122,8 @@ class Run(RunHeader):
         The snapshots, in time order.
     profiles : dict of str to ndarray, or None
     wall : dict of str to scalar, or None
+    contact_stress : tuple of (ndarray of shape (n_slabs, 4) or None)
+        Beside each frame, the mean contact stress sums of its sampling interval, or None.
     units : dict of str to str
         Units of every series, profile and wall value, keyed "series/<name>",
         "profiles/<name>", "wall/<name>".
@@ -128,6 +133,7 @@ class Run(RunHeader):
     frames: tuple
     profiles: dict | None
     wall: dict | None
+    contact_stress: tuple
     units: dict
 
 
@@ -175,7 +181,8 @@ def _git_commit():
     return result.stdout.strip() if result.returncode == 0 else "unknown"
 
 
-def write_run(path, *, config_toml, run_id, provenance, frames, series, profiles=None, wall=None):
+def write_run(path, *, config_toml, run_id, provenance, frames, series, profiles=None, wall=None,
+              contact_stress=None):
     """Write a whole run file atomically, replacing any previous one.
 
     Parameters
@@ -194,12 +201,14 @@ def write_run(path, *, config_toml, run_id, provenance, frames, series, profiles
         Profiles and their units.
     wall : dict of str to (float, str), optional
         Scalars at the wall and their units.
+    contact_stress : sequence of (ndarray of shape (n_slabs, 4) or None), optional
+        One per frame: the mean contact stress sums of its sampling interval, or None.
 
     Raises
     ------
     ValueError
-        If there is no frame, the frames differ in shapes or walls, or the series
-        lack "time" or differ in length.
+        If there is no frame, the frames differ in shapes or walls, the series
+        lack "time" or differ in length, or contact_stress is not one per frame.
     """
     if not frames:
         raise ValueError("write_run needs at least one frame: it stores the shapes and walls")
@@ -212,6 +221,9 @@ def write_run(path, *, config_toml, run_id, provenance, frames, series, profiles
     lengths = {name: np.shape(values) for name, (values, _) in series.items()}
     if "time" not in series or len(set(lengths.values())) != 1 or len(lengths["time"]) != 1:
         raise ValueError(f"series must be 1-D of one length and include 'time'; got shapes {lengths}")
+    contact_stress = [None] * len(frames) if contact_stress is None else list(contact_stress)
+    if len(contact_stress) != len(frames):
+        raise ValueError(f"contact_stress must hold one entry per frame: {len(contact_stress)} for {len(frames)}")
 
     with atomic_write(path) as temporary, h5py.File(temporary, "w") as file:
         file.attrs.update({"format": FORMAT, "schema_version": SCHEMA_VERSION, "run_id": run_id})
@@ -231,6 +243,8 @@ def write_run(path, *, config_toml, run_id, provenance, frames, series, profiles
             snapshot.attrs.update({"time": frame.time, "dt": frame.dt})
             for name, units in _SNAPSHOT.items():
                 _dataset(snapshot, name, getattr(frame, name), units)
+            if contact_stress[index] is not None:
+                _dataset(snapshot, "contact_stress_sums", contact_stress[index], "N m/m")
         if profiles is not None:
             _named_datasets(file.create_group("profiles"), profiles)
         if wall is not None:
@@ -323,6 +337,7 @@ def _read(path, file):
         wall_normals=walls["normals"][...],
         periodic_length=None if np.isnan(periodic_length) else periodic_length,
     )
+    snapshots = [file["snapshots"][key] for key in sorted(file["snapshots"], key=int)]
     frames = tuple(
         Frame(
             time=float(snapshot.attrs["time"]),
@@ -330,8 +345,10 @@ def _read(path, file):
             **{name: snapshot[name][...] for name in _SNAPSHOT},
             **shared,
         )
-        for snapshot in (file["snapshots"][key] for key in sorted(file["snapshots"], key=int))
+        for snapshot in snapshots
     )
+    contact_stress = tuple(snapshot["contact_stress_sums"][...] if "contact_stress_sums" in snapshot else None
+                           for snapshot in snapshots)
     units = {}
     groups = {}
     for group in ("series", "profiles", "wall"):
@@ -346,6 +363,7 @@ def _read(path, file):
         frames=frames,
         profiles=groups.get("profiles"),
         wall={name: _python(value) for name, value in groups["wall"].items()} if "wall" in groups else None,
+        contact_stress=contact_stress,
         units=units,
     )
 

@@ -44,6 +44,31 @@ def bulk_solid_fraction(y, solid_fraction):
     return float(np.median(phi[bulk])) if np.any(bulk) else float(phi.max())
 
 
+def contact_stress_sums(frame, width):
+    """The contact part of one frame's stress, summed per slab of the given width from the base.
+
+    Parameters
+    ----------
+    frame : Frame
+    width : float
+        Slab width [m], > 0.
+
+    Returns
+    -------
+    ndarray of shape (n_slabs, 4)
+        sum over contacts of f_i l_j times the branch fraction in the slab [N m/m], flattened
+        (xx, xy, yx, yy), for slabs ``[k w, (k + 1) w)`` from ``k = 0`` up to the highest slab a
+        branch reaches: :meth:`Profiles.accumulate` takes such sums in place of the frame's own
+        contacts (a slab grid that starts at the base holds the same slabs whatever its top).
+    """
+    y_from, y_to, tensors = contact_branches(frame)
+    top = max(float(np.max(y_from, initial=0.0)), float(np.max(y_to, initial=0.0)))
+    edges = width * np.arange(math.floor(top / width) + 2, dtype=np.float64)
+    sums = np.zeros((edges.shape[0] - 1, 4))
+    deposit(segment_slab_fractions(y_from, y_to, edges), tensors.reshape(-1, 4), sums)
+    return sums
+
+
 def _deposit_bodies(frame, edges, sums):
     """Add area, mass, momentum, angular velocity and momentum flux of every body to the slab sums."""
     offsets = frame.vertex_offsets
@@ -126,13 +151,17 @@ class Profiles:
         self._mass_diameter_sum = 0.0
         self._mass_sum = 0.0
 
-    def accumulate(self, frame):
+    def accumulate(self, frame, contact_sums=None):
         """Add one frame to the averages.
 
         Parameters
         ----------
         frame : Frame
             Must be periodic along x, with the same period as the frames before.
+        contact_sums : ndarray of shape (n, 4), optional
+            The contact stress sums to count for this frame instead of its own contacts'
+            (:func:`contact_stress_sums`, or their mean over several steps), for slabs from the
+            base; slabs beyond this grid's must be zero.
 
         Returns
         -------
@@ -150,9 +179,18 @@ class Profiles:
         if not frame.dt > 0:
             raise ValueError(f"Profiles.accumulate: frame.dt must be > 0 [s], got {frame.dt!r}")
         edges = self._grid.edges
+        if contact_sums is not None:
+            contact_sums = np.asarray(contact_sums, dtype=np.float64)
+            n = min(contact_sums.shape[0], self._grid.n_slabs)
+            if contact_sums.ndim != 2 or contact_sums.shape[1] != 4 or np.any(contact_sums[n:] != 0):
+                raise ValueError(f"Profiles.accumulate: contact_sums must be (n, 4) sums, zero beyond the grid's "
+                                 f"{self._grid.n_slabs} slabs, got shape {contact_sums.shape}")
         _deposit_bodies(frame, edges, self._body_sums)
-        y_from, y_to, tensors = contact_branches(frame)
-        deposit(segment_slab_fractions(y_from, y_to, edges), tensors.reshape(-1, 4), self._contact_sums)
+        if contact_sums is None:
+            y_from, y_to, tensors = contact_branches(frame)
+            deposit(segment_slab_fractions(y_from, y_to, edges), tensors.reshape(-1, 4), self._contact_sums)
+        else:
+            self._contact_sums[:n] += contact_sums[:n]
         self._mass_diameter_sum += float(frame.masses @ frame.diameters)
         self._mass_sum += float(frame.masses.sum())
         self._periodic_length = length

@@ -133,12 +133,16 @@ class WallSlip:
         self._mu_w_method = mu_w_method
         self._results = None
 
-    def compute(self, frames):
+    def compute(self, frames, contact_sums=None):
         """Average over a window of frames.
 
         Parameters
         ----------
         frames : iterable of Frame
+        contact_sums : sequence of ndarray, optional
+            One per frame: the contact stress sums its profiles count instead of the frame's own
+            contacts (see :meth:`Profiles.accumulate`); the wall quantities still come from the
+            frames' base contacts.
 
         Returns
         -------
@@ -156,8 +160,11 @@ class WallSlip:
         slip = sliding = rolling = 0.0
         tangential = normal = 0.0
         n_points = n_at_limit = 0
-        for frame in frames:
-            profiles.accumulate(frame)
+        frames = list(frames)
+        if contact_sums is not None and len(contact_sums) != len(frames):
+            raise ValueError(f"WallSlip.compute: {len(contact_sums)} contact_sums for {len(frames)} frames")
+        for k, frame in enumerate(frames):
+            profiles.accumulate(frame, None if contact_sums is None else contact_sums[k])
             base = frame.contact_bodies[:, 0] == -1 - _base_wall_index(frame)
             forces = contact_forces(frame)[base]
             tangential += float(forces[:, 0].sum())

@@ -16,7 +16,7 @@ from _chute_configs import write_config
 
 from granular_slip.analysis.steady import MOMENTUM_BALANCE, VELOCITY_DRIFT
 from granular_slip.analysis.stress_balance import wall_slab_weight
-from granular_slip.chute_run import run_chute
+from granular_slip.chute_run import run_chute, summarize
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
 
@@ -37,7 +37,7 @@ FLOWING = {
     "chute": {"angle_deg": 30.0, "height": 10.0, "length": 15.0},
     "solver": {"tolerance": 1e-3},
     "run": {"settle_duration": 0.2, "duration": 1.2, "averaging_window": 0.4, "sampling_interval": 0.002,
-            "snapshot_interval": 0.2, "checkpoint_interval": 100000},
+            "snapshot_interval": 0.2, "checkpoint_interval": 100000, "contact_stress": "every_step"},
 }
 #: tan(40 deg) = 0.84 > mu_pw = 0.3: the bed slides and accelerates, at no less
 #: than g (sin theta - mu_pw cos theta) = 4.05 m/s^2.
@@ -121,23 +121,54 @@ def test_base_stress_ratio_is_tan_theta(flowing):
     assert abs(ratio) == pytest.approx(tan_theta, rel=0.03)
 
 
-def test_lowest_slab_stress_matches_the_weight_above_it(flowing):
-    """The coarse-grained stress (contact branches with mirror particles, plus the kinetic part)."""
-    _, run_file = flowing
+def _sampled(run_file):
+    """The summary of the flowing run with the frames' single-step contact stress (the default)."""
     config = run_file.config
-    theta = math.radians(config.chute.angle_deg)
-    profiles = run_file.profiles
-    stress = profiles["stress"]
-    # slab average of rho g cos(theta) integral_y^top phi, phi uniform within each slab
-    above = wall_slab_weight(profiles["y"], profiles["solid_fraction"], config.particles.density,
-                             config.chute.gravity, config.chute.angle_deg)
-    # the expectation takes phi uniform within the wall slab, which the layering of grains on a flat
-    # base breaks (phi varies by tens of per cent across the first diameter), and the profile
-    # stresses average single-step impulses over the window's snapshots (sampling error of several
-    # per cent; measured 4 % and 12 % in slab 0 with two solver settings): 20 % still catches a
-    # wrong normalisation, a sign error or a missing mirror branch (which halves slab 0's stress)
-    assert stress[0, 1, 1] == pytest.approx(above, rel=0.20)
-    assert -stress[0, 0, 1] / stress[0, 1, 1] == pytest.approx(math.tan(theta), rel=0.20)
+    window = [frame for frame, stress in zip(run_file.frames, run_file.contact_stress) if stress is not None]
+    cost = {key: run_file.provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
+    return summarize(config, {name: np.asarray(values) for name, values in run_file.series.items()}, window,
+                     run_file.provenance["bed_height_m"], True, 0.0, cost)
+
+
+def _weight_above(run_file):
+    """Slab average of rho g cos(theta) integral_y^top phi over the lowest slab, phi uniform within each slab."""
+    config, profiles = run_file.config, run_file.profiles
+    return wall_slab_weight(profiles["y"], profiles["solid_fraction"], config.particles.density,
+                            config.chute.gravity, config.chute.angle_deg)
+
+
+def test_lowest_slab_stress_matches_the_weight_above_it(flowing):
+    """The coarse-grained stress (contact branches with mirror particles, plus the kinetic part),
+    averaged over every step of the window (run.contact_stress = "every_step")."""
+    _, run_file = flowing
+    tan_theta = math.tan(math.radians(run_file.config.chute.angle_deg))
+    stress = run_file.profiles["stress"]
+    # every step: what is left is the change of momentum over the window (1.3 % at most, see
+    # test_base_normal_stress_carries_the_weight) and the layering of grains on a flat base, which
+    # makes phi vary by tens of per cent across the wall slab where the expectation takes it uniform:
+    # measured +1.3 %; 4 % catches a lost share of the steps, a wrong normalisation or a missing
+    # mirror branch (which halves slab 0's stress)
+    assert stress[0, 1, 1] == pytest.approx(_weight_above(run_file), rel=0.04)
+    assert -stress[0, 0, 1] / stress[0, 1, 1] == pytest.approx(tan_theta, rel=0.04)  # measured +0.6 %
+
+
+def test_single_step_stress_matches_it_within_its_sampling_error(flowing):
+    _, run_file = flowing
+    stress = _sampled(run_file)["_profiles"].stress
+    # single steps, one in twenty over the window: sampling error of several per cent (measured +12 %
+    # here, 4 % in another solver setting): 20 % still catches a wrong normalisation or a sign error
+    assert stress[0, 1, 1] == pytest.approx(_weight_above(run_file), rel=0.20)
+    assert -stress[0, 0, 1] / stress[0, 1, 1] == pytest.approx(math.tan(math.radians(30.0)), rel=0.20)
+
+
+def test_every_step_stress_has_the_smaller_error(flowing):
+    summary, run_file = flowing
+    bed = run_file.profiles["solid_fraction"] > 0.5
+    every = summary["_profile_sem"]["stress_sem"][bed, 1, 1]
+    sampled = _sampled(run_file)["_profile_sem"]["stress_sem"][: bed.size][bed, 1, 1]
+    # 20 steps per frame instead of one: the batch-means error of sigma_yy in the bed falls to a
+    # median 0.26x (measured); 0.6 fails if the intervals' stress were a single step's
+    assert np.median(every / sampled) < 0.6
 
 
 def test_base_impulses_account_for_the_change_of_momentum(accelerating):
