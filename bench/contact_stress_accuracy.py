@@ -3,7 +3,7 @@ averaged both ways over the same trajectory.
 
 The run file keeps, beside each window frame, the mean contact stress of its sampling interval; the
 window is summarized with those (every step) and with the frames' own single-step contacts (the
-default). Writes ``comparison.json`` (wall slab against the weight above it, errors, stress ratios)
+default). Writes ``comparison.json`` (the run's configuration; wall slab against the weight above it, errors, stress ratios)
 and the two profiles, ``every_step.npz`` and ``sampled.npz`` (as a campaign's profiles/*.npz), to
 OUT_DIR.
 
@@ -72,8 +72,8 @@ def main():
                                     contact_sums=[run.contact_stress[k] for k in window]),
             "sampled": summarize(config, series, frames, provenance["bed_height_m"], True, 0.0, cost)}
     height = provenance["bed_height_m"] / config.particles.diameter
-    comparison = {"run_id": run.run_id, "window_frames": len(frames), "window_s": config.run.averaging_window,
-                  "flow_s": config.run.duration,
+    comparison = {"run_id": run.run_id, "config_toml": run.config_toml, "window_frames": len(frames),
+                  "window_s": config.run.averaging_window, "flow_s": config.run.duration,
                   **{name: _measures(summary, config, height) for name, summary in both.items()}}
     args.out.mkdir(parents=True, exist_ok=True)
     for name, summary in both.items():

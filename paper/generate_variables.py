@@ -147,6 +147,32 @@ def _profile_error_variables(rows):
             "wall_slab_verdict": verdict}
 
 
+def _contact_stress_probe_variables():
+    """The every-step against sampled contact stress of one paper window
+    (data/processed/probes/contact_stress_every_step/comparison.json, bench/contact_stress_accuracy.py)."""
+    path = paths.PROCESSED / "probes" / "contact_stress_every_step" / "comparison.json"
+    if not path.exists():
+        return {"contact_stress_probe": "No probe of the every-step contact stress has been run."}
+    probe = json.loads(path.read_text())
+    every, sampled = probe["every_step"], probe["sampled"]
+
+    def wall(way):
+        return f"{number(way['wall_slab_over_weight'], 4)} ± {number(way['wall_slab_error'], 2)}"
+
+    return {"contact_stress_probe": (
+        f"Over the same {probe['window_frames']} frames ({number(probe['flow_s'] - probe['window_s'])}–"
+        f"{number(probe['flow_s'])} s of run {probe['run_id']}), σ_yy of the wall slab is {wall(every)} of the "
+        f"weight above it from every step, {wall(sampled)} from the sampled steps; the error of σ_yy in the bed "
+        f"is {small_percent(every['syy_relative_error_bed_median'])} against "
+        f"{small_percent(sampled['syy_relative_error_bed_median'])}, that of σ_yy/σ_xx "
+        f"{number(every['syy_over_sxx_error_bed_median'], 2)} against "
+        f"{number(sampled['syy_over_sxx_error_bed_median'], 2)}. Near the wall (slab centres 1–4 d) σ_yy/σ_xx is "
+        f"{number(every['syy_over_sxx_near_wall'])} from every step ({number(sampled['syy_over_sxx_near_wall'])} "
+        f"sampled), σ_xy/σ_yx {number(every['sxy_over_syx_near_wall'])} "
+        f"({number(sampled['sxy_over_syx_near_wall'])}); the slip number is the same, "
+        f"{number(every['slip_number'])}.")}
+
+
 def _shear_exponents(rows):
     """Per run with profiles, the exponent n of gamma_dot ~ (h - y)^n (granular_slip.analysis.shear)."""
     exponents = []
@@ -398,6 +424,7 @@ def variables():
     out["chi2_expected"] = number((SLIP_BATCHES - 1) / (SLIP_BATCHES - 3), 2)
     out["chi2_confidence"] = percent(CHI2_QUANTILE)
     out.update(_profile_error_variables(rows))
+    out.update(_contact_stress_probe_variables())
     errors = [row["slip_number_sem"] / row["slip_number"] for row in steady
               if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
     out["slip_error_median"] = percent(float(np.median(errors)) if errors else None)

@@ -120,5 +120,6 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()
     for name in pages:
         assert 'src="http' not in (html / f"{name}.html").read_text()
-    for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve", "scaling_collapse"):
+    for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve", "scaling_collapse",
+                   "contact_stress_probe"):
         assert (html / "_images" / f"{figure}.png").exists()
