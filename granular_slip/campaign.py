@@ -490,8 +490,8 @@ def campaign_status(preset, *, root):
         simulated so far (its row's duration, or its checkpoint's; 0 before the flow, NaN with
         neither), ``duration`` [s] (the flow time of its row, else of its configuration),
         ``wall_seconds`` [s] spent so far (its checkpoint's, else its row's, NaN with neither),
-        ``remaining_seconds`` [s], the wall time its checkpoint's flow is still short of
-        ``duration`` at the rate so far, deposit included (NaN without a checkpoint in the flow),
+        ``remaining_seconds`` [s], the wall time a running or interrupted run's checkpoint is still
+        short of ``duration`` at the rate so far, deposit included (NaN otherwise, and before the flow),
         and ``slip_number`` (NaN without a row).
     """
     root, spec = Path(root), PRESETS[preset]
@@ -523,6 +523,8 @@ def campaign_status(preset, *, root):
             state = "interrupted"
         else:
             state = "pending" if row is None else "to lengthen"
+        if state not in ("running", "interrupted"):  # a failed run's checkpoint has no time left to run
+            remaining = math.nan
         status.append({"name": name, "state": state, "flow_time": float(flow_time), "duration": float(duration),
                        "wall_seconds": float(wall_seconds), "remaining_seconds": float(remaining),
                        "slip_number": row["slip_number"] if row else math.nan})

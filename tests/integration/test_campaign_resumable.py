@@ -195,6 +195,13 @@ def test_the_status_says_where_each_run_stands(monkeypatch, tmp_path):
     assert entry["state"] == "interrupted" and 0 < entry["flow_time"] < entry["duration"]
     rate = entry["wall_seconds"] / entry["flow_time"]  # wall seconds per simulated second, deposit included
     assert entry["remaining_seconds"] == pytest.approx(rate * (entry["duration"] - entry["flow_time"]), rel=1e-12)
+    failures = tmp_path / "processed" / "tiny" / "failures.csv"
+    failures.parent.mkdir(parents=True, exist_ok=True)
+    campaign.write_rows(failures, [{"name": second, "run_id": campaign.preset_configs("tiny")[second].run_id(),
+                                    "reason": "x"}], campaign.FAILURE_COLUMNS)
+    (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == second]
+    assert entry["state"] == "failed" and math.isnan(entry["remaining_seconds"])  # it will not run on
+    failures.unlink()
     with open(run_dir / f"{first}.h5.lock", "a") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
         assert states()[first] == "running"
