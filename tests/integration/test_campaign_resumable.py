@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from _chute_configs import SMALL
+from _interrupt import die_when
 
 from granular_slip import campaign
 from granular_slip.analysis.steady import is_steady
@@ -165,32 +166,16 @@ def test_the_status_says_where_each_run_stands(monkeypatch, tmp_path):
     assert states() == {first: "pending", second: "pending"}
     run_dir = tmp_path / "runs" / "tiny"
     run_dir.mkdir(parents=True)
-    chute_run = ChuteRun(campaign.preset_configs("tiny")[first], run_dir / f"{first}.h5")
-    original = chute_run.sim.step
-
-    def step():  # the process dies in the deposit, after its checkpoints at 100 and 200 steps
-        if chute_run.sim.step_count >= 250:
-            raise KeyboardInterrupt
-        return original()
-
-    chute_run.sim.step = step
-    with pytest.raises(KeyboardInterrupt):
-        chute_run.execute(progress=False)
+    # the process dies in the deposit, after its checkpoints at 100 and 200 steps
+    die_when(ChuteRun(campaign.preset_configs("tiny")[first], run_dir / f"{first}.h5"),
+             lambda run: run.sim.step_count >= 250)
     (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == first]
     assert (entry["state"], entry["flow_time"]) == ("interrupted", 0.0)
     assert entry["wall_seconds"] > 0 and math.isnan(entry["remaining_seconds"])  # no rate before the flow
     assert entry["duration"] == campaign.preset_configs("tiny")[first].run.duration
-    flowing = ChuteRun(campaign.preset_configs("tiny")[second], run_dir / f"{second}.h5")
-    original_second = flowing.sim.step
-
-    def step_in_the_flow():  # this one dies 150 steps into the flow, after a checkpoint there
-        if flowing.phase == "flow" and flowing.sim.step_count - flowing.tilt_step >= 150:
-            raise KeyboardInterrupt
-        return original_second()
-
-    flowing.sim.step = step_in_the_flow
-    with pytest.raises(KeyboardInterrupt):
-        flowing.execute(progress=False)
+    # this one dies 150 steps into the flow, after a checkpoint there
+    die_when(ChuteRun(campaign.preset_configs("tiny")[second], run_dir / f"{second}.h5"),
+             lambda run: run.phase == "flow" and run.sim.step_count - run.tilt_step >= 150)
     (entry,) = [e for e in campaign.campaign_status("tiny", root=tmp_path) if e["name"] == second]
     assert entry["state"] == "interrupted" and 0 < entry["flow_time"] < entry["duration"]
     rate = entry["wall_seconds"] / entry["flow_time"]  # wall seconds per simulated second, deposit included

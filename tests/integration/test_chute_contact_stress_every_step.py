@@ -8,6 +8,7 @@ test_chute_momentum_balance.py, on a flowing bed). It resumes and lengthens bit 
 import numpy as np
 import pytest
 from _chute_configs import write_config
+from _interrupt import die_when
 
 from granular_slip.campaign import lengthened
 from granular_slip.chute_run import PROFILE_UNITS, ChuteRun, checkpoint_path, run_chute, summarize_run_file
@@ -87,18 +88,8 @@ def test_the_file_is_summarized_again_from_its_intervals(pair):
 def test_a_crashed_run_resumes_bit_for_bit(pair, tmp_path):
     (_, _, _), (config, _, straight) = pair
     path = tmp_path / "crashed.h5"
-    chute_run = ChuteRun(config, path)
-    original = chute_run.sim.step
     crash_at = straight.provenance["steps"] - 75  # in the window, after a checkpoint (233-step intervals)
-
-    def step():
-        if chute_run.sim.step_count >= crash_at:
-            raise KeyboardInterrupt
-        return original()
-
-    chute_run.sim.step = step
-    with pytest.raises(KeyboardInterrupt):
-        chute_run.execute(progress=False)
+    die_when(ChuteRun(config, path), lambda run: run.sim.step_count >= crash_at)
     assert checkpoint_path(path).exists()
     run_chute(config, path, resume=True, progress=False)
     resumed = load_run(path)

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 from _chute_configs import write_config
+from _interrupt import die_when
 
 from granular_slip.chute_run import (ChuteRun, checkpoint_path, end_state_path, window_covered,
                                      summarize_run_file, window_summaries)
@@ -46,17 +47,7 @@ def straight(config_file):
 
 def crash(config_file, path, at_step):
     """Run in-process until ``at_step`` steps are done, then die without cleaning up."""
-    chute_run = ChuteRun(load_config(config_file), path)
-    original = chute_run.sim.step
-
-    def step():
-        if chute_run.sim.step_count >= at_step:
-            raise Crash
-        return original()
-
-    chute_run.sim.step = step
-    with pytest.raises(Crash):
-        chute_run.execute(progress=False)
+    die_when(ChuteRun(load_config(config_file), path), lambda run: run.sim.step_count >= at_step, Crash)
 
 
 def crash_step(straight, phase):
