@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from granular_slip.contact import ContactDetector
+from granular_slip.contact.relative_motion import relative_motion
 from granular_slip.frame import Frame
 from granular_slip.solver import GaussSeidel, SolverSettings
 from granular_slip.validation import check_range, check_vector
@@ -34,8 +35,8 @@ class SimulationError(RuntimeError):
 
 
 class RunawayVelocity(SimulationError):
-    """A body would move more than the allowed fraction of d_min in one step: the flow outran the
-    time step (the state is finite)."""
+    """A body would move more than the allowed fraction of d_min in one step relative to the flow
+    around it: the motion outran the time step (the state is finite)."""
 
 
 @dataclass
@@ -76,13 +77,19 @@ class Simulation:
         the smallest diameter. Each step it is raised to at least 4 dt times the
         largest vertex speed, so no approaching pair is missed.
     max_displacement : float
-        A body moving more than this fraction of the smallest diameter in one
-        step stops the run (runaway velocity), in (0, 1]; default 0.5. The
-        alert distance follows the fastest vertex, so a fast grain's contacts
-        are still found: the guard is there to stop an instability, which
-        grows without bound and crosses 0.5 as surely as a smaller bound. At
-        0.25 one saltating surface grain (2.25 m/s at d = 1 mm, dt sqrt(g/d)
-        = 0.01) stopped chute flows whose mean velocity had levelled off.
+        The run stops (runaway velocity) when, in one step, a body moves more
+        than this fraction of the smallest diameter relative to the
+        layer-averaged flow around it, or that flow shears layers one largest
+        diameter apart past each other by more
+        (:mod:`~granular_slip.contact.relative_motion`); in (0, 1], default
+        0.5. The alert distance follows the fastest vertex, so fast grains'
+        contacts are still found: the guard stops an instability, which grows
+        without bound and crosses 0.5 as surely as a smaller bound. At 0.25 one
+        saltating surface grain (2.25 m/s at d = 1 mm, dt sqrt(g/d) = 0.01)
+        stopped chute flows whose mean velocity had levelled off; measured
+        against the absolute velocity, 0.5 stopped an 80 d deep chute whose
+        surface moved as a whole at 4.1 m/s, 0.06 d_min per step relative to
+        the flow around it.
 
     Attributes
     ----------
@@ -254,18 +261,30 @@ class Simulation:
         return max(self.alert_distance, 4.0 * self.dt * float(np.max(speed)))
 
     def _check_state(self, velocities, step):
-        """Stop on NaN or on a body that would move more than max_displacement d_min in a step."""
-        step_length = self.dt * np.sqrt(velocities[:, 0] ** 2 + velocities[:, 1] ** 2)
+        """Stop on NaN, or on a step that moves a body more than max_displacement d_min relative to
+        the flow around it, or shears the flow by as much across one grain."""
         limit = self.max_displacement * float(np.min(self.scene.diameters))
-        bad = ~np.isfinite(step_length) | ~np.isfinite(velocities[:, 2]) | (step_length > limit)
+        bad = ~np.all(np.isfinite(velocities), axis=1)
+        if np.any(bad):
+            self._stop(SimulationError, "non-finite state", step, np.flatnonzero(bad), "became NaN")
+        motion = relative_motion(self.positions, velocities, self.detector.radii,
+                                 layer=2.0 * float(np.max(self.detector.radii)))
+        bad = self.dt * motion.speeds > limit
         if np.any(bad):
             ids = np.flatnonzero(bad)
-            finite = bool(np.all(np.isfinite(velocities[ids])))
-            kind = "runaway velocity" if finite else "non-finite state"
-            shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
-            raise (RunawayVelocity if finite else SimulationError)(
-                f"{kind} at step {step} (t = {step * self.dt:.6g} s) for bodies {shown}: "
-                f"moved more than {self.max_displacement} d_min in one step or became NaN")
+            self._stop(RunawayVelocity, "runaway velocity", step, ids[np.argsort(-motion.speeds[ids], kind="stable")],
+                       f"moved more than {self.max_displacement} d_min in one step relative to the flow around them "
+                       "(fastest first)")
+        shear_step = self.dt * motion.shear * float(np.max(self.scene.diameters))
+        if shear_step > limit:
+            raise RunawayVelocity(
+                f"runaway velocity at step {step} (t = {step * self.dt:.6g} s): the layer-averaged flow shears "
+                f"at {motion.shear:.6g} 1/s, sliding layers one largest diameter apart by "
+                f"{shear_step / limit * self.max_displacement:.3g} d_min in one step (limit {self.max_displacement})")
+
+    def _stop(self, kind, what, step, ids, reason):
+        shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
+        raise kind(f"{what} at step {step} (t = {step * self.dt:.6g} s) for bodies {shown}: {reason}")
 
     # ------------------------------------------------------------ exchange
     def frame(self):

@@ -48,18 +48,53 @@ def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
         sim.step()
 
 
+def layer_mates(sim, body):
+    """The bodies in the flow-field layer of ``body`` (relative_motion's layering)."""
+    layer = 2.0 * float(np.max(sim.detector.radii))
+    rows = np.floor((sim.positions[:, 1] - np.min(sim.positions[:, 1])) / layer)
+    return np.flatnonzero(rows == rows[body])
+
+
 @pytest.mark.parametrize("fraction, stops", [(0.4, False), (0.6, True)])
-def test_the_guard_lets_a_fast_grain_fly_up_to_half_the_smallest_diameter_per_step(fraction, stops):
-    scene = deposit_scene(n_columns=6, n_rows=2)
-    sim = Simulation(scene, dt=1e-4)
-    top = int(np.argmax(sim.positions[:, 1]))  # flies up, away from its neighbours
-    sim._state[top, 1] = fraction * float(np.min(sim.scene.diameters)) / sim.dt
+def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_relative_to_the_flow(
+        fraction, stops):
+    # one top grain flies up at `fraction` d_min per step relative to its layer's mean
+    # (8 columns: the periodic strip holds three broad-phase cells of its alert)
+    sim = Simulation(deposit_scene(n_columns=8, n_rows=2), dt=1e-4)
+    d_min = float(np.min(sim.scene.diameters))
+    top = int(np.argmax(sim.positions[:, 1]))
+    mates = layer_mates(sim, top).size
+    assert mates > 1
+    sim._state[top, 1] = fraction * d_min / sim.dt * mates / (mates - 1)
     if stops:
-        with pytest.raises(RunawayVelocity, match=rf"bodies {top}\b"):
+        with pytest.raises(RunawayVelocity, match=rf"bodies {top}\b.*relative to the flow"):
             sim.step()
     else:
         sim.step()
-        assert sim.velocities[top, 1] > 0.35 * float(np.min(sim.scene.diameters)) / sim.dt
+        assert sim.velocities[top, 1] > 0.35 * d_min / sim.dt * mates / (mates - 1)
+
+
+def test_a_bed_moving_as_a_whole_faster_than_the_bound_runs_on():
+    # the whole bed slides along the base at 0.8 d_min per step: no grain moves relative to
+    # the flow around it (12 columns: the periodic strip holds three cells of this fast alert)
+    sim = Simulation(deposit_scene(n_columns=12, n_rows=2), dt=1e-4)
+    sim._state[: sim.n_bodies, 0] = 0.8 * float(np.min(sim.scene.diameters)) / sim.dt
+    sim.run(3)
+    assert sim.step_count == 3
+
+
+@pytest.mark.parametrize("fraction, stops", [(0.3, False), (0.6, True)])
+def test_the_guard_stops_a_flow_shearing_layers_past_each_other(fraction, stops):
+    # v_x = rate y, with rate dt d_max = fraction d_min: the layer means follow it
+    # exactly; 12 columns hold three broad-phase cells of the alert of the fastest grain
+    sim = Simulation(deposit_scene(n_columns=12, n_rows=2), dt=1e-4)
+    rate = fraction * float(np.min(sim.scene.diameters)) / (sim.dt * float(np.max(sim.scene.diameters)))
+    sim._state[: sim.n_bodies, 0] = rate * sim.positions[:, 1]
+    if stops:
+        with pytest.raises(RunawayVelocity, match=r"runaway velocity at step 1 .* flow shears"):
+            sim.step()
+    else:
+        sim.step()
 
 
 def test_nan_stops_the_run():
