@@ -101,6 +101,9 @@ class Simulation:
     time : float
         Simulated time [s].
     step_count : int
+    flow_layer : float
+        Height of the layers whose mean velocity is the flow the runaway guard measures
+        against: the largest bounding diameter [m].
     timings : dict
         Cumulative wall seconds spent in 'detection' and 'solver'.
     """
@@ -129,6 +132,7 @@ class Simulation:
         self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,
                                         compiled.wall_points, compiled.wall_normals,
                                         compiled.periodic_length)
+        self.flow_layer = 2.0 * float(np.max(self.detector.radii))
         self.solver = GaussSeidel(self.settings, compiled.gravity)
         n = self.n_bodies
         # the extra last row is the static body every wall contact refers to
@@ -266,25 +270,23 @@ class Simulation:
         limit = self.max_displacement * float(np.min(self.scene.diameters))
         bad = ~np.all(np.isfinite(velocities), axis=1)
         if np.any(bad):
-            self._stop(SimulationError, "non-finite state", step, np.flatnonzero(bad), "became NaN")
-        motion = relative_motion(self.positions, velocities, self.detector.radii,
-                                 layer=2.0 * float(np.max(self.detector.radii)))
+            self._stop(SimulationError, "non-finite state", step, f" for bodies {_listed(np.flatnonzero(bad))}: became NaN")
+        motion = relative_motion(self.positions, velocities, self.detector.radii, layer=self.flow_layer)
         bad = self.dt * motion.speeds > limit
         if np.any(bad):
             ids = np.flatnonzero(bad)
-            self._stop(RunawayVelocity, "runaway velocity", step, ids[np.argsort(-motion.speeds[ids], kind="stable")],
-                       f"moved more than {self.max_displacement} d_min in one step relative to the flow around them "
-                       "(fastest first)")
+            self._stop(RunawayVelocity, "runaway velocity", step,
+                       f" for bodies {_listed(ids[np.argsort(-motion.speeds[ids], kind='stable')])}: moved more than "
+                       f"{self.max_displacement} d_min in one step relative to the flow around them (fastest first)")
         shear_step = self.dt * motion.shear * float(np.max(self.scene.diameters))
         if shear_step > limit:
-            raise RunawayVelocity(
-                f"runaway velocity at step {step} (t = {step * self.dt:.6g} s): the layer-averaged flow shears "
-                f"at {motion.shear:.6g} 1/s, sliding layers one largest diameter apart by "
-                f"{shear_step / limit * self.max_displacement:.3g} d_min in one step (limit {self.max_displacement})")
+            self._stop(RunawayVelocity, "runaway velocity", step,
+                       f": the layer-averaged flow shears at {motion.shear:.6g} 1/s, sliding layers one largest "
+                       f"diameter apart by {shear_step / limit * self.max_displacement:.3g} d_min in one step "
+                       f"(limit {self.max_displacement})")
 
-    def _stop(self, kind, what, step, ids, reason):
-        shown = ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
-        raise kind(f"{what} at step {step} (t = {step * self.dt:.6g} s) for bodies {shown}: {reason}")
+    def _stop(self, kind, what, step, detail):
+        raise kind(f"{what} at step {step} (t = {step * self.dt:.6g} s){detail}")
 
     # ------------------------------------------------------------ exchange
     def frame(self):
@@ -339,6 +341,11 @@ class Simulation:
                              "the checkpoint comes from another version of granular_slip")
         self._stats = [tuple(row) for row in statistics]
         self.timings = dict(zip(("detection", "solver"), map(float, checkpoint["timings"])))
+
+
+def _listed(ids):
+    """The first ten body indices, comma-separated."""
+    return ", ".join(map(str, ids[:10])) + (" ..." if ids.size > 10 else "")
 
 
 def scaled_time_step(dt, gravity, diameter):

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from granular_slip import Simulation, SimulationError, SolverSettings
+from granular_slip.contact.relative_motion import relative_motion
 from granular_slip.simulation import RunawayVelocity
 from tests.conftest import deposit_scene
 
@@ -48,13 +49,6 @@ def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
         sim.step()
 
 
-def layer_mates(sim, body):
-    """The bodies in the flow-field layer of ``body`` (relative_motion's layering)."""
-    layer = 2.0 * float(np.max(sim.detector.radii))
-    rows = np.floor((sim.positions[:, 1] - np.min(sim.positions[:, 1])) / layer)
-    return np.flatnonzero(rows == rows[body])
-
-
 @pytest.mark.parametrize("fraction, stops", [(0.4, False), (0.6, True)])
 def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_relative_to_the_flow(
         fraction, stops):
@@ -63,15 +57,18 @@ def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_re
     sim = Simulation(deposit_scene(n_columns=8, n_rows=2), dt=1e-4)
     d_min = float(np.min(sim.scene.diameters))
     top = int(np.argmax(sim.positions[:, 1]))
-    mates = layer_mates(sim, top).size
-    assert mates > 1
-    sim._state[top, 1] = fraction * d_min / sim.dt * mates / (mates - 1)
+    # its speed relative to the flow is proportional to its own (its layer's mean moves with it)
+    unit = np.zeros((sim.n_bodies, 3))
+    unit[top, 1] = 1.0
+    per_unit = relative_motion(sim.positions, unit, sim.detector.radii, layer=sim.flow_layer).speeds[top]
+    assert 0.5 < per_unit < 1.0  # shared with its layer mates
+    sim._state[top, 1] = fraction * d_min / sim.dt / per_unit
     if stops:
         with pytest.raises(RunawayVelocity, match=rf"bodies {top}\b.*relative to the flow"):
             sim.step()
     else:
         sim.step()
-        assert sim.velocities[top, 1] > 0.35 * d_min / sim.dt * mates / (mates - 1)
+        assert sim.velocities[top, 1] > 0.35 * d_min / sim.dt / per_unit
 
 
 def test_a_bed_moving_as_a_whole_faster_than_the_bound_runs_on():
