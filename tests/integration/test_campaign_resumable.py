@@ -10,6 +10,7 @@ from _chute_configs import SMALL
 from _interrupt import die_when
 
 from granular_slip import campaign
+from granular_slip.analysis import steady
 from granular_slip.analysis.steady import is_steady
 from granular_slip.campaign import PRESETS, Preset, read_rows, run_campaign
 
@@ -95,16 +96,19 @@ def test_text_columns_stay_text_when_they_look_like_numbers(tmp_path):
 
 
 def test_rows_are_judged_steady_by_the_presets_bound(monkeypatch, tmp_path):
-    # the tiny runs drift by 20-33 % over their window: steady only under a wide bound, and then
-    # only where the momentum balance holds too
-    wide = Preset(description=TINY.description, base=TINY.base, variations=TINY.variations, velocity_drift_bound=0.5)
+    # The tiny runs drift by 14-33 % over their window (energy 12-57 %), and their momentum
+    # balance misses by 3-8 %, realisation by realisation (measured under two contact alerts).
+    # The balance's bound is lifted so that the preset's velocity bound alone decides: under a
+    # bound of 100 % (energy 200 %) both runs are steady, under the default 5 % neither.
+    monkeypatch.setattr(steady, "MOMENTUM_BALANCE", 1.0)
+    wide = Preset(description=TINY.description, base=TINY.base, variations=TINY.variations, velocity_drift_bound=1.0)
     monkeypatch.setitem(PRESETS, "wide", wide)
     run_campaign("wide", root=tmp_path, jobs=1, progress=False)
     rows = read_rows(tmp_path / "processed" / "wide" / "runs.csv")
     measures = [(row["velocity_drift"], row["energy_drift"], row["momentum_balance_error"], row["flowing"])
                 for row in rows]
-    assert [row["steady"] for row in rows] == [is_steady(*m, velocity_drift_bound=0.5) for m in measures]
-    assert any(row["steady"] for row in rows) and not any(is_steady(*m) for m in measures)
+    assert [row["steady"] for row in rows] == [is_steady(*m, velocity_drift_bound=1.0) for m in measures]
+    assert all(row["steady"] for row in rows) and not any(is_steady(*m) for m in measures)
 
 
 def _window_extensions(row, preset):
