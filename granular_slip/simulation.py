@@ -2,7 +2,9 @@
 
 One step from t_i to t_i + dt:
 
-1. detect contacts at the configuration q_i (gap <= alert distance);
+1. detect contacts at the configuration q_i (gap <= alert distance, widened to
+   twice the distance each pair can close in a step at its relative velocity, and
+   to twice the step of the fastest grain relative to the flow);
 2. free velocities v_free = v_i + dt g;
 3. impulses r by nonlinear Gauss-Seidel on the exact Signorini-Coulomb law,
    warm-started from the previous step (see ``solver/_nlgs.pyx``);
@@ -37,6 +39,11 @@ class SimulationError(RuntimeError):
 class RunawayVelocity(SimulationError):
     """A body would move more than the allowed fraction of d_min in one step relative to the flow
     around it: the motion outran the time step (the state is finite)."""
+
+
+#: The alert of a pair covers this many steps of closing at its current relative
+#: speed: twice the step, for the change of velocity within it.
+ALERT_HORIZON_STEPS = 2.0
 
 
 @dataclass
@@ -74,22 +81,26 @@ class Simulation:
         Gauss-Seidel settings (tolerance, iteration cap, criterion, sweep order).
     alert_distance : float, optional
         Contacts with a gap below it are handed to the solver [m]; default 2 % of
-        the smallest diameter. Each step it is raised to at least 4 dt times the
-        largest vertex speed, so no approaching pair is missed.
+        the smallest diameter. Each step a pair's alert is raised to at least
+        2 dt times the fastest it can close, |v_i - v_j| + |omega_i| r_i +
+        |omega_j| r_j, and every alert to 2 dt times the largest speed of a grain
+        relative to the flow (a pair at rest may be struck by it within the step),
+        so no contact the solver needs is left out (``bench/relative_alert.py``
+        audits it); only relative motion counts, so a fast surface moving as a
+        whole costs nothing extra.
     max_displacement : float
-        The run stops (runaway velocity) when, in one step, a body moves more
-        than this fraction of the smallest diameter relative to the
-        layer-averaged flow around it, or that flow shears layers one largest
-        diameter apart past each other by more
-        (:mod:`~granular_slip.contact.relative_motion`); in (0, 1], default
-        0.5. The alert distance follows the fastest vertex, so fast grains'
-        contacts are still found: the guard stops an instability, which grows
-        without bound and crosses 0.5 as surely as a smaller bound. At 0.25 one
-        saltating surface grain (2.25 m/s at d = 1 mm, dt sqrt(g/d) = 0.01)
-        stopped chute flows whose mean velocity had levelled off; measured
-        against the absolute velocity, 0.5 stopped an 80 d deep chute whose
-        surface moved as a whole at 4.1 m/s, 0.06 d_min per step relative to
-        the flow around it.
+        The run stops (runaway velocity) when, in one step, a body's fastest
+        vertex moves more than this fraction of the smallest diameter relative
+        to the layer-averaged flow around it, or that flow shears layers one
+        largest diameter apart past each other by more
+        (:mod:`~granular_slip.contact.relative_motion`); in (0, 1], default 0.5.
+        The alert follows the relative motion, so fast grains' contacts are
+        still found: the guard stops an instability, which grows without bound
+        and crosses 0.5 as surely as a smaller bound. At 0.25 one saltating
+        surface grain (2.25 m/s at d = 1 mm, dt sqrt(g/d) = 0.01) stopped chute
+        flows whose mean velocity had levelled off; measured against the
+        absolute velocity, 0.5 stopped a steadily accelerating 80 d deep bed
+        whose surface moved as a whole at 4.1 m/s.
 
     Attributes
     ----------
@@ -232,9 +243,13 @@ class Simulation:
         """Advance one time step; returns the solver's SolveReport."""
         n = self.n_bodies
         begin = self._state.copy()
-        self._check_state(begin[:n], self.step_count + 1)
+        motion = self._check_state(begin[:n], self.step_count + 1)
         tic = time.perf_counter()
-        contacts = self.detector.detect(self.positions, self.angles, self._alert())
+        # a pair at rest may be struck within the step by the fastest grain: no alert below
+        # the horizon times the largest relative speed
+        horizon = ALERT_HORIZON_STEPS * self.dt
+        alert = max(self.alert_distance, horizon * float(np.max(motion.speeds)))
+        contacts = self.detector.detect(self.positions, self.angles, alert, velocities=begin[:n], horizon=horizon)
         toc = time.perf_counter()
         contacts = self.solver.in_sweep_order(contacts)
         materials0 = self._side_materials[contacts.bodies[:, 0]]
@@ -259,14 +274,10 @@ class Simulation:
         self._check_state(mean, self.step_count)
         return report
 
-    def _alert(self):
-        v = self._state[: self.n_bodies]
-        speed = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2) + np.abs(v[:, 2]) * self.detector.radii
-        return max(self.alert_distance, 4.0 * self.dt * float(np.max(speed)))
-
     def _check_state(self, velocities, step):
         """Stop on NaN, or on a step that moves a body more than max_displacement d_min relative to
-        the flow around it, or shears the flow by as much across one grain."""
+        the flow around it, or shears the flow by as much across one grain; returns the
+        :class:`~granular_slip.contact.relative_motion.RelativeMotion` of ``velocities``."""
         limit = self.max_displacement * float(np.min(self.scene.diameters))
         bad = ~np.all(np.isfinite(velocities), axis=1)
         if np.any(bad):
@@ -284,6 +295,7 @@ class Simulation:
                        f": the layer-averaged flow shears at {motion.shear:.6g} 1/s, sliding layers one largest "
                        f"diameter apart by {shear_step / limit * self.max_displacement:.3g} d_min in one step "
                        f"(limit {self.max_displacement})")
+        return motion
 
     def _stop(self, kind, what, step, detail):
         raise kind(f"{what} at step {step} (t = {step * self.dt:.6g} s){detail}")

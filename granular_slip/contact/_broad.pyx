@@ -1,21 +1,26 @@
 # Broad phase: a uniform cell grid, optionally periodic along x.
-from libc.math cimport floor, sqrt
+from libc.math cimport fabs, floor, sqrt
 from granular_slip._typedefs cimport float64_t, int64_t
 
 
 def cell_pairs(
     const float64_t[:, ::1] positions,  # IN (n_bodies, 2) [m], x in [0, L) when periodic
     const float64_t[::1] radii,         # IN (n_bodies,) bounding radii [m]
-    float64_t cell_size,                # IN >= 2 max(radii) + margin [m]
-    float64_t margin,                   # IN pairs closer than r_i + r_j + margin are kept [m]
+    const float64_t[:, ::1] velocities, # IN (n_bodies, 3) v_x, v_y [m/s], omega [rad/s]
+    float64_t cell_size,                # IN >= the largest centre distance of a kept pair [m]
+    float64_t margin,                   # IN the smallest alert of a pair [m]
+    float64_t horizon,                  # IN alert of a pair >= horizon x its closing-speed bound [s]
     float64_t periodic_length,          # IN period along x [m], 0 for none
     int64_t[::1] cell_of,               # WORK (n_bodies,)
     int64_t[::1] cell_start,            # WORK (>= n_cells + 1,)
     int64_t[::1] sorted_bodies,         # WORK (n_bodies,)
     int64_t[:, ::1] pairs,              # OUT (capacity, 2), i < j
     float64_t[::1] shifts,              # OUT (capacity,) x shift to add to body j [m]
+    float64_t[::1] alerts,              # OUT (capacity,) alert distance of the pair [m]
 ):
-    """Candidate pairs whose bounding circles come within ``margin``.
+    """Candidate pairs whose bounding circles come within their alert distance
+    max(margin, horizon w_ij), w_ij = |v_i - v_j| + |omega_i| r_i + |omega_j| r_j
+    the fastest the pair can close (Galilean-invariant).
 
     Returns the number of pairs found; when it exceeds ``pairs.shape[0]`` only
     the first ``capacity`` are stored and the caller must retry with more room.
@@ -26,7 +31,7 @@ def cell_pairs(
     cdef Py_ssize_t capacity = pairs.shape[0]
     cdef Py_ssize_t i, j, b, c, k, kk, count = 0
     cdef int64_t nx, ny, cx, cy, ox, oy, gx, gy, dx, dy
-    cdef float64_t xmin, ymin, xmax, ymax, width_x, shift, ddx, ddy, reach
+    cdef float64_t xmin, ymin, xmax, ymax, width_x, shift, ddx, ddy, reach, alert, dvx, dvy
     cdef bint periodic = periodic_length > 0
     cdef int64_t stencil_x[5]
     cdef int64_t stencil_y[5]
@@ -101,7 +106,12 @@ def cell_pairs(
                             continue
                         ddx = positions[j, 0] + shift - positions[i, 0]
                         ddy = positions[j, 1] - positions[i, 1]
-                        reach = radii[i] + radii[j] + margin
+                        dvx = velocities[j, 0] - velocities[i, 0]
+                        dvy = velocities[j, 1] - velocities[i, 1]
+                        alert = max(margin, horizon * (sqrt(dvx * dvx + dvy * dvy)
+                                                       + fabs(velocities[i, 2]) * radii[i]
+                                                       + fabs(velocities[j, 2]) * radii[j]))
+                        reach = radii[i] + radii[j] + alert
                         if ddx * ddx + ddy * ddy > reach * reach:
                             continue
                         if count < capacity:
@@ -113,6 +123,7 @@ def cell_pairs(
                                 pairs[count, 0] = j
                                 pairs[count, 1] = i
                                 shifts[count] = -shift
+                            alerts[count] = alert
                         count += 1
     return count
 

@@ -89,7 +89,7 @@ def polygon_contacts(
     const int64_t[:, ::1] pairs,             # IN (n_pairs, 2)
     const float64_t[::1] shifts,             # IN (n_pairs,) x shift of body j [m]
     Py_ssize_t n_pairs,
-    float64_t alert,                         # IN keep points with gap <= alert [m]
+    const float64_t[::1] alerts,             # IN (n_pairs,) keep points with gap <= the pair's alert [m]
     float64_t flip_tolerance,                # IN prefer body i's face unless j's is better by this [m]
     float64_t merge_distance,                # IN clipped ends closer than this make one point [m]
     int64_t[:, ::1] bodies,                  # OUT (capacity, 2)
@@ -104,7 +104,7 @@ def polygon_contacts(
     The reference face is the face of largest separation (body i's unless body
     j's is larger by ``flip_tolerance``); the incident edge of the other body is
     the one most opposed to it, clipped to the reference face's extent. Each
-    clipped end within ``alert`` of the face is a contact point placed midway
+    clipped end within the pair's ``alert`` of the face is a contact point placed midway
     between the end and the face: two points for face-to-face contacts, one for
     vertex-to-face. When no clipped end is within ``alert`` (the incident edge
     lies beyond an end of the face: vertex near vertex), the incident edge's end
@@ -115,7 +115,7 @@ def polygon_contacts(
     cdef Py_ssize_t n_body = positions.shape[0]
     cdef float64_t shift, s_a, s_b, shift_ref, shift_inc, nx, ny, tx, ty, length
     cdef float64_t ax, ay, bx, by, ta, tb, qx, qy, sep, d, dmin, sign_n
-    cdef float64_t deep_x, deep_y
+    cdef float64_t deep_x, deep_y, alert
     cdef float64_t cx[2]
     cdef float64_t cy[2]
     cdef float64_t seps[2]
@@ -127,6 +127,7 @@ def polygon_contacts(
             i = pairs[p, 0]
             j = pairs[p, 1]
             shift = shifts[p]
+            alert = alerts[p]
             s_a = _max_separation(world_vertices, world_normals, offsets[i], offsets[i + 1],
                                   offsets[j], offsets[j + 1], 0.0, shift, alert, &e_a)
             if s_a > alert:
@@ -249,7 +250,7 @@ def wall_contacts(
     const float64_t[::1] radii,              # IN (n_bodies,) bounding radii [m]
     const float64_t[:, ::1] wall_points,     # IN (n_walls, 2) [m]
     const float64_t[:, ::1] wall_normals,    # IN (n_walls, 2) unit, into the grains
-    float64_t alert,                         # IN [m]
+    const float64_t[:, ::1] alerts,          # IN (n_walls, n_bodies) alert of each body at each wall [m]
     Py_ssize_t start,                        # IN first free row of the outputs
     int64_t[:, ::1] bodies,                  # OUT (capacity, 2), wall side -1 - wall
     int64_t[::1] keys,                       # OUT (capacity,)
@@ -258,7 +259,7 @@ def wall_contacts(
     float64_t[::1] gaps,                     # OUT (capacity,) [m]
     float64_t[:, :, ::1] arms,               # OUT (capacity, 2, 2) [m]
 ):
-    """One contact point per vertex within ``alert`` of a wall line.
+    """One contact point per vertex within its body's alert of a wall line.
 
     Returns the row after the last one written; the caller provides
     ``capacity >= start + n_walls * n_vertices``.
@@ -273,11 +274,11 @@ def wall_contacts(
             px = wall_points[w, 0]
             py = wall_points[w, 1]
             for b in range(n_body):
-                if (positions[b, 0] - px) * nx + (positions[b, 1] - py) * ny - radii[b] > alert:
+                if (positions[b, 0] - px) * nx + (positions[b, 1] - py) * ny - radii[b] > alerts[w, b]:
                     continue
                 for k in range(offsets[b], offsets[b + 1]):
                     d = (world_vertices[k, 0] - px) * nx + (world_vertices[k, 1] - py) * ny
-                    if d > alert:
+                    if d > alerts[w, b]:
                         continue
                     qx = world_vertices[k, 0] - 0.5 * d * nx
                     qy = world_vertices[k, 1] - 0.5 * d * ny

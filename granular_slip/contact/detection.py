@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from granular_slip.contact import _broad, _narrow
+from granular_slip.contact.relative_motion import relative_motion
 
 MAX_VERTICES = 64
 #: Two contact points of a pair closer than this fraction of the largest bounding
@@ -91,8 +92,7 @@ class ContactDetector:
         self._cell_of = np.empty(self.n_bodies, dtype=np.int64)
         self._sorted = np.empty(self.n_bodies, dtype=np.int64)
         self._cell_start = np.empty(1, dtype=np.int64)
-        self._pairs = np.empty((4 * self.n_bodies + 16, 2), dtype=np.int64)
-        self._shifts = np.empty(4 * self.n_bodies + 16)
+        self._allocate_pairs(4 * self.n_bodies + 16)
         self._vertex_counts = np.diff(self.offsets)
         self._allocate_contacts(4 * self.n_bodies + 16)
 
@@ -100,14 +100,19 @@ class ContactDetector:
     def n_bodies(self):
         return self.offsets.shape[0] - 1
 
-    def _wall_rows(self, positions, alert):
+    def _wall_rows(self, positions, wall_alerts):
         """Upper bound of the wall contacts: the vertices of the bodies whose
-        bounding circle comes within ``alert`` of a wall."""
+        bounding circle comes within their alert of a wall."""
         rows = 0
-        for point, normal in zip(self.wall_points, self.wall_normals):
-            near = (positions - point) @ normal - self.radii <= alert
+        for point, normal, alerts in zip(self.wall_points, self.wall_normals, wall_alerts):
+            near = (positions - point) @ normal - self.radii <= alerts
             rows += int(self._vertex_counts[near].sum())
         return rows
+
+    def _allocate_pairs(self, capacity):
+        self._pairs = np.empty((capacity, 2), dtype=np.int64)
+        self._shifts = np.empty(capacity)
+        self._alerts = np.empty(capacity)
 
     def _allocate_contacts(self, capacity):
         self._bodies = np.empty((capacity, 2), dtype=np.int64)
@@ -117,11 +122,26 @@ class ContactDetector:
         self._gaps = np.empty(capacity)
         self._arms = np.empty((capacity, 2, 2))
 
-    def cell_size(self, alert):
-        """Edge of the broad-phase cells for an alert distance [m]."""
-        return 2.0 * float(np.max(self.radii)) + alert
+    def cell_size(self, positions, velocities, alert, horizon):
+        """Edge of the broad-phase cells [m]: the largest centre distance a kept pair can have.
 
-    def detect(self, positions, angles, alert):
+        A pair is kept within r_i + r_j + max(alert, horizon w_ij), and w_ij is at most
+        s_i + s_j + shear |y_i - y_j| (:mod:`~granular_slip.contact.relative_motion`),
+        so its centre distance D obeys D <= max(2 r + alert, (2 r + 2 horizon s) / (1 - horizon shear))
+        with r the largest radius and s the largest relative speed.
+        """
+        reach = 2.0 * float(np.max(self.radii))
+        if horizon == 0.0:
+            return reach + alert
+        motion = relative_motion(positions, velocities, self.radii, layer=reach)
+        contraction = 1.0 - horizon * motion.shear
+        if contraction <= 0.0:
+            raise FloatingPointError(
+                f"the flow shears at {motion.shear:.6g} 1/s: over the alert horizon of {horizon:.6g} s its "
+                "layers slide past each other by more than their distance")
+        return max(reach + alert, (reach + 2.0 * horizon * float(np.max(motion.speeds))) / contraction)
+
+    def detect(self, positions, angles, alert, velocities=None, horizon=0.0):
         """Contacts of the configuration (positions, angles).
 
         Parameters
@@ -132,16 +152,30 @@ class ContactDetector:
             Orientations [rad].
         alert : float
             Points with gap <= alert are kept [m].
+        velocities : ndarray of shape (n_bodies, 3), optional
+            (v_x, v_y, omega) [m/s, m/s, rad/s]; with ``horizon`` they widen the alert
+            of each pair to horizon times the fastest it can close,
+            |v_i - v_j| + |omega_i| r_i + |omega_j| r_j, and of each body at a wall
+            to horizon (|v . n| + |omega| r). Only relative motion counts: a bed moving
+            as a whole finds the contacts of a bed at rest.
+        horizon : float
+            [s] >= 0; 0 keeps the fixed ``alert``.
 
         Returns
         -------
         Contacts
         """
+        if velocities is None:
+            velocities = np.zeros((self.n_bodies, 3))
+        velocities = np.ascontiguousarray(velocities, dtype=np.float64)
         _narrow.transform(self.local_vertices, self.local_normals, self.offsets,
                           positions, angles, self.world_vertices, self.world_normals)
-        n_pairs = self._candidate_pairs(positions, alert)
+        n_pairs = self._candidate_pairs(positions, velocities, alert, horizon)
+        spin = np.abs(velocities[:, 2]) * self.radii
+        wall_alerts = np.ascontiguousarray(
+            np.maximum(alert, horizon * (np.abs(velocities[:, :2] @ self.wall_normals.T).T + spin)))
         # the kernels write without bounds checks: room for the worst case
-        needed = 2 * n_pairs + self._wall_rows(positions, alert)
+        needed = 2 * n_pairs + self._wall_rows(positions, wall_alerts)
         if needed > self._keys.shape[0]:
             self._allocate_contacts(needed + needed // 4)
         buffers = (self._bodies, self._keys, self._points, self._normals, self._gaps, self._arms)
@@ -150,17 +184,17 @@ class ContactDetector:
             scale = float(np.max(self.radii))
             count = _narrow.polygon_contacts(
                 self.world_vertices, self.world_normals, self.offsets, positions,
-                self._pairs, self._shifts, n_pairs, alert, 1e-9 * scale, MERGE_DISTANCE * scale, *buffers)
+                self._pairs, self._shifts, n_pairs, self._alerts, 1e-9 * scale, MERGE_DISTANCE * scale, *buffers)
         if self.wall_points.shape[0]:
             count = _narrow.wall_contacts(
                 self.world_vertices, self.offsets, positions, self.radii,
-                self.wall_points, self.wall_normals, alert, count, *buffers)
+                self.wall_points, self.wall_normals, wall_alerts, count, *buffers)
         return Contacts(*(b[:count] for b in buffers))
 
-    def _candidate_pairs(self, positions, alert):
+    def _candidate_pairs(self, positions, velocities, alert, horizon):
         if self.n_bodies < 2:
             return 0
-        cell = self.cell_size(alert)
+        cell = self.cell_size(positions, velocities, alert, horizon)
         period = self.periodic_length or 0.0
         if period and period < 3 * cell:
             raise ValueError(
@@ -173,9 +207,9 @@ class ContactDetector:
         if self._cell_start.shape[0] < n_cells + 1:
             self._cell_start = np.empty(2 * n_cells + 1, dtype=np.int64)
         while True:
-            n_pairs = _broad.cell_pairs(positions, self.radii, cell, alert, period, self._cell_of,
-                                        self._cell_start, self._sorted, self._pairs, self._shifts)
+            n_pairs = _broad.cell_pairs(positions, self.radii, velocities, cell, alert, horizon, period,
+                                        self._cell_of, self._cell_start, self._sorted,
+                                        self._pairs, self._shifts, self._alerts)
             if n_pairs <= self._pairs.shape[0]:
                 return n_pairs
-            self._pairs = np.empty((2 * n_pairs, 2), dtype=np.int64)
-            self._shifts = np.empty(2 * n_pairs)
+            self._allocate_pairs(2 * n_pairs)

@@ -2,9 +2,10 @@
 import numpy as np
 import pytest
 
-from granular_slip import Simulation, SimulationError, SolverSettings
+from granular_slip import Scene, Simulation, SimulationError, SolverSettings
 from granular_slip.contact.relative_motion import relative_motion
 from granular_slip.simulation import RunawayVelocity
+from granular_slip.geometry import polydisperse_polygons
 from tests.conftest import deposit_scene
 
 
@@ -52,8 +53,9 @@ def test_runaway_velocity_stops_the_run_naming_step_and_bodies():
 @pytest.mark.parametrize("fraction, stops", [(0.4, False), (0.6, True)])
 def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_relative_to_the_flow(
         fraction, stops):
-    # one top grain flies up at `fraction` d_min per step relative to its layer's mean
-    # (8 columns: the periodic strip holds three broad-phase cells of its alert)
+    # the whole bed moves along x at 3 d_min per step, which the guard ignores; one
+    # top grain flies up at `fraction` d_min per step relative to its layer's mean
+    # 8 columns: the periodic strip holds three broad-phase cells of the flying grain's alert
     sim = Simulation(deposit_scene(n_columns=8, n_rows=2), dt=1e-4)
     d_min = float(np.min(sim.scene.diameters))
     top = int(np.argmax(sim.positions[:, 1]))
@@ -62,6 +64,7 @@ def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_re
     unit[top, 1] = 1.0
     per_unit = relative_motion(sim.positions, unit, sim.detector.radii, layer=sim.flow_layer).speeds[top]
     assert 0.5 < per_unit < 1.0  # shared with its layer mates
+    sim._state[: sim.n_bodies, 0] = 3.0 * d_min / sim.dt  # and the bed slides as a whole
     sim._state[top, 1] = fraction * d_min / sim.dt / per_unit
     if stops:
         with pytest.raises(RunawayVelocity, match=rf"bodies {top}\b.*relative to the flow"):
@@ -71,20 +74,11 @@ def test_the_guard_lets_a_grain_fly_up_to_half_the_smallest_diameter_per_step_re
         assert sim.velocities[top, 1] > 0.35 * d_min / sim.dt / per_unit
 
 
-def test_a_bed_moving_as_a_whole_faster_than_the_bound_runs_on():
-    # the whole bed slides along the base at 0.8 d_min per step: no grain moves relative to
-    # the flow around it (12 columns: the periodic strip holds three cells of this fast alert)
-    sim = Simulation(deposit_scene(n_columns=12, n_rows=2), dt=1e-4)
-    sim._state[: sim.n_bodies, 0] = 0.8 * float(np.min(sim.scene.diameters)) / sim.dt
-    sim.run(3)
-    assert sim.step_count == 3
-
-
 @pytest.mark.parametrize("fraction, stops", [(0.3, False), (0.6, True)])
 def test_the_guard_stops_a_flow_shearing_layers_past_each_other(fraction, stops):
     # v_x = rate y, with rate dt d_max = fraction d_min: the layer means follow it
-    # exactly; 12 columns hold three broad-phase cells of the alert of the fastest grain
-    sim = Simulation(deposit_scene(n_columns=12, n_rows=2), dt=1e-4)
+    # exactly; 12 columns hold three broad-phase cells of the sheared alert
+    sim = Simulation(deposit_scene(n_columns=12, n_rows=3), dt=1e-4)
     rate = fraction * float(np.min(sim.scene.diameters)) / (sim.dt * float(np.max(sim.scene.diameters)))
     sim._state[: sim.n_bodies, 0] = rate * sim.positions[:, 1]
     if stops:
@@ -92,6 +86,41 @@ def test_the_guard_stops_a_flow_shearing_layers_past_each_other(fraction, stops)
             sim.step()
     else:
         sim.step()
+
+
+def test_a_bed_moving_as_a_whole_runs_as_the_bed_at_rest():
+    # Galilean invariance: no walls, no gravity, grains colliding in a periodic
+    # strip; the same run boosted by 5 d_min per step along x and 2 along y
+    def strip(boost):
+        rng = np.random.default_rng(3)
+        scene = Scene(gravity=(0.0, 0.0), periodic_length=8 * 1.3e-3)
+        shapes, _, angles = polydisperse_polygons(24, n_vertices=5, elliptic_factor=1.5, diameter=1e-3,
+                                                  polydispersity=0.1, rng=rng)
+        for k, (shape, angle) in enumerate(zip(shapes, angles)):
+            row, col = divmod(k, 8)
+            scene.add_polygon(shape, ((col + 0.5) * 1.3e-3, (row + 0.5) * 1.3e-3), angle=angle,
+                              velocity=tuple(rng.normal(0.0, 0.3, 2) + boost), omega=rng.normal(0.0, 100.0),
+                              density=1000.0, material="grain")
+        scene.contact_law("grain", "grain", friction=0.3)
+        return Simulation(scene, dt=1e-4, solver=SolverSettings(tolerance=1e-8, max_iterations=5000))
+
+    rest = strip(np.zeros(2))
+    boost = np.array([5.0, 2.0]) * float(np.min(rest.scene.diameters)) / rest.dt
+    moving = strip(boost)
+    contacts_rest = contacts_moving = 0
+    for _ in range(200):
+        rest.step()
+        moving.step()
+        contacts_rest += rest.statistics.n_contacts[-1]
+        contacts_moving += moving.statistics.n_contacts[-1]
+    assert contacts_rest == contacts_moving > 100  # the grains met, and the same contacts were found
+    length = rest.scene.periodic_length
+    shifted = moving.positions - boost * moving.time
+    dx = (shifted[:, 0] - rest.positions[:, 0] + 0.5 * length) % length - 0.5 * length
+    # rounding of positions of size |boost| t ~ 1e2 d grows through the collisions: 1e-9 d
+    np.testing.assert_allclose(dx, 0.0, atol=1e-12)
+    np.testing.assert_allclose(shifted[:, 1], rest.positions[:, 1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(moving.velocities - boost, rest.velocities, rtol=0, atol=1e-9)
 
 
 def test_nan_stops_the_run():

@@ -327,22 +327,28 @@ def test_random_bodies_on_walls_against_vertex_heights():
 
 
 # ----------------------------------------------------------- broad phase
-def brute_force_pairs(positions, radii, margin, period):
+def brute_force_pairs(positions, radii, margin, period, velocities=None, horizon=0.0):
+    """Every pair (i < j, x shift of j) within r_i + r_j + max(margin, horizon w_ij), by NumPy."""
+    velocities = np.zeros((positions.shape[0], 3)) if velocities is None else velocities
     dx = positions[None, :, 0] - positions[:, None, 0]
     shift = -period * np.round(dx / period) if period else np.zeros_like(dx)
     dy = positions[None, :, 1] - positions[:, None, 1]
-    reach = radii[:, None] + radii[None, :] + margin
+    closing = (np.hypot(velocities[None, :, 0] - velocities[:, None, 0], velocities[None, :, 1] - velocities[:, None, 1])
+               + (np.abs(velocities[:, 2]) * radii)[:, None] + (np.abs(velocities[:, 2]) * radii)[None, :])
+    reach = radii[:, None] + radii[None, :] + np.maximum(margin, horizon * closing)
     i, j = np.nonzero(np.triu((dx + shift) ** 2 + dy**2 <= reach**2, k=1))
     return {(int(a), int(b), float(s)) for a, b, s in zip(i, j, shift[i, j])}
 
 
-def broad_phase(positions, radii, cell, margin, period, capacity=None):
+def broad_phase(positions, radii, cell, margin, period, capacity=None, velocities=None, horizon=0.0):
     n_cells = _broad.grid_cells(positions, cell, period)
     n = positions.shape[0]
+    velocities = np.zeros((n, 3)) if velocities is None else velocities
     capacity = capacity or 8 * n
-    pairs, shifts = np.empty((capacity, 2), dtype=np.int64), np.empty(capacity)
-    count = _broad.cell_pairs(positions, radii, cell, margin, period, np.empty(n, dtype=np.int64),
-                              np.empty(n_cells + 1, dtype=np.int64), np.empty(n, dtype=np.int64), pairs, shifts)
+    pairs, shifts, alerts = np.empty((capacity, 2), dtype=np.int64), np.empty(capacity), np.empty(capacity)
+    count = _broad.cell_pairs(positions, radii, velocities, cell, margin, horizon, period, np.empty(n, dtype=np.int64),
+                              np.empty(n_cells + 1, dtype=np.int64), np.empty(n, dtype=np.int64), pairs, shifts,
+                              alerts)
     return count, pairs[:min(count, capacity)], shifts[:min(count, capacity)]
 
 
@@ -368,6 +374,48 @@ def test_cell_pairs_equal_brute_force(period, seed):
         found = {(int(a), int(b), float(s)) for (a, b), s in zip(pairs, shifts)}
         assert count == len(found), "a pair was reported twice"
         assert found == expected
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_pair_alerts_follow_relative_velocity_in_a_sheared_bed(seed):
+    # a bed sheared at 2000 1/s over 12 d, moving at 8 m/s as a whole, with
+    # 1 m/s fluctuations and spins: the cell grid the detector sizes from the
+    # layered flow must hold every pair that can close within the horizon
+    rng = np.random.default_rng(seed)
+    n, period, horizon = 400, 24 * D, 2e-4
+    shapes = [random_shape(rng, rng.integers(2)) for _ in range(n)]
+    radii = np.array([np.hypot(*s.T).max() for s in shapes])
+    positions = np.ascontiguousarray(np.column_stack((rng.uniform(0, period, n), rng.uniform(0, 12 * D, n))))
+    velocities = np.column_stack((8.0 + 2000.0 * positions[:, 1] + rng.normal(0, 1.0, n),
+                                  rng.normal(0, 1.0, n), rng.normal(0, 1000.0, n)))
+    detector = make_detector(shapes, periodic_length=period)
+    cell = detector.cell_size(positions, velocities, ALERT, horizon)
+    assert cell > 2 * radii.max() + 2 * ALERT  # the velocities widen some alerts
+    count, pairs, shifts = broad_phase(positions, radii, cell, ALERT, period, capacity=40 * n, velocities=velocities,
+                                       horizon=horizon)
+    found = {(int(a), int(b), float(s)) for (a, b), s in zip(pairs, shifts)}
+    expected = brute_force_pairs(positions, radii, ALERT, period, velocities, horizon)
+    assert len(expected) > len(brute_force_pairs(positions, radii, ALERT, period)) + 50
+    assert count == len(found) and found == expected
+    # a uniform velocity changes nothing
+    boosted = velocities + [30.0, -5.0, 0.0]
+    assert detector.cell_size(positions, boosted, ALERT, horizon) == pytest.approx(cell, rel=1e-12)
+    _, pairs_b, shifts_b = broad_phase(positions, radii, cell, ALERT, period, capacity=40 * n, velocities=boosted,
+                                       horizon=horizon)
+    assert {(int(a), int(b), float(s)) for (a, b), s in zip(pairs_b, shifts_b)} == found
+
+
+def test_wall_alert_follows_the_normal_velocity():
+    # a square 0.1 D above the base: kept when it falls at 0.1 D per horizon, not
+    # when it slides along the wall at any speed
+    detector = make_detector([square(D)], walls=([[0.0, 0.0]], [[0.0, 1.0]]))
+    positions = np.array([[0.0, 0.6 * D]])
+    horizon = 1e-4
+    for velocity, kept in (((0.0, -1.01 * D / horizon, 0.0), True), ((50.0, 0.0, 0.0), False),
+                           ((0.0, -0.99 * D / horizon, 0.0), False)):
+        contacts = detector.detect(positions, np.zeros(1), ALERT, velocities=np.array([velocity]) * [1, 0.1, 1],
+                                   horizon=horizon)
+        assert (contacts.n_contacts == 2) == kept, velocity
 
 
 def test_cell_pairs_report_overflow():

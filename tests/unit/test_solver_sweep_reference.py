@@ -9,7 +9,8 @@ from tests.conftest import deposit_scene
 def test_compiled_sweeps_match_numpy_reference():
     sim = Simulation(deposit_scene(n_columns=6, n_rows=4), dt=1e-4)
     sim.run(300)  # grains in contact with the base and each other
-    contacts = sim.detector.detect(sim.positions, sim.angles, sim._alert())
+    contacts = sim.detector.detect(sim.positions, sim.angles, sim.alert_distance, velocities=sim._state[: sim.n_bodies],
+                                   horizon=2 * sim.dt)
     assert contacts.n_contacts > 20
     m = contacts.n_contacts
     friction = np.full(m, 0.3)
