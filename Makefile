@@ -5,7 +5,7 @@ INSTALLED := $(VENV)/.installed
 BUILT := $(VENV)/.built
 SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 
-.PHONY: test demo bench figures report campaign campaign-quick hstop clean
+.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop clean
 
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,11 @@ campaign: $(BUILT)
 campaign-quick: $(BUILT)
 	$(VENV)/bin/granular-slip campaign quick --jobs 2
 	$(VENV)/bin/granular-slip fit --preset quick -o data/processed/quick/slip_law.json
+
+# other realisations of the quick runs (seeds 1-4, about 70 core-minutes): the scatter test (b) is stated by
+campaign-replicas: $(BUILT)
+	$(VENV)/bin/granular-slip campaign quick-replicas --jobs 2
+	$(VENV)/bin/granular-slip replicas quick quick-replicas -o data/processed/quick/replicas.json
 
 hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2

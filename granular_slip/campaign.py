@@ -123,6 +123,14 @@ def _quick_variations():
                  for shape, factor in (("elongated", 1.5), ("regular", 1.0)) for m in mu_pw)
 
 
+#: Seeds of the quick preset's replicas (the quick preset itself is seed 0).
+REPLICA_SEEDS = (1, 2, 3, 4)
+
+
+def _replica_variations():
+    return tuple({**change, "run": {"seed": seed}} for seed in REPLICA_SEEDS for change in _quick_variations())
+
+
 PRESETS = {
     # Lengthening: over the first 16 runs, the 3 s windows ending at 8-9.5 s drift by +4.0 % on
     # average (rms 5.5 %), and 2 runs ended above the 5 % bound (5.4 %, 6.0 %); a run not steady
@@ -133,18 +141,25 @@ PRESETS = {
         variations=_paper_variations(),
         max_extensions=2,
     ),
-    # The quick cell's 153 grains fluctuate: over 3 s windows on the plateaus of its flows
+    # The quick cell's 153 grains fluctuate: over 3 s windows on the plateaus of its flows at 30 deg
     # (6-14 s of flow, 24 windows of elongated mu_pw 0.65, 0.7, 0.8 and regular 0.65) the velocity
     # drift of a flow that has stopped accelerating scatters with an rms of 0.055, so the paper's 5 %
     # bound is a coin toss. Its runs are judged by 15 % (2.7 rms: a stationary flow exceeds it
     # with a probability below 1 % if the drift is Gaussian); a true creep under that bound moves a
     # window average by at most half of it.
+    #
+    # The angle: a deposit tilted to 30 deg does not always start flowing. Deposited from seeds 0-7
+    # and tilted, regular pentagons on mu_pw = 0.65 were at rest 1 s later in 4 of 8 deposits (2
+    # or 3 of 8 under the earlier absolute contact alert), and on mu_pw = 0.7 in 1 of 5; at 32 deg
+    # all 8 started (1.2-1.5 m/s at 3 s for the slowest two), and at 30 deg with H = 20 d one of 8
+    # had hardly started after 1 s. A test that runs the preset on another machine meets another
+    # deposit, so the cell must start whatever the deposit: 32 deg.
     "quick": Preset(
-        description="a shallow, short cell (H = 15 d, L = 10 d, theta = 30 deg), 10 s of flow, three mu_pw per shape",
+        description="a shallow, short cell (H = 15 d, L = 10 d, theta = 32 deg), 10 s of flow, three mu_pw per shape",
         base={
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
-            "chute": {"angle_deg": 30.0, "height": 15.0, "length": 10.0},
+            "chute": {"angle_deg": 32.0, "height": 15.0, "length": 10.0},
             "solver": dict(SOLVER_PRESETS["fast"]),
             "run": {"duration": 10.0, "settle_duration": 0.3, "averaging_window": 3.0,
                     "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
@@ -153,6 +168,14 @@ PRESETS = {
         velocity_drift_bound=0.15,
     ),
 }
+# Other realisations of the quick runs: the same cells, deposited from other seeds. Their spread
+# is the run-to-run scatter that test (b) of issue 4 states its tolerance by.
+PRESETS["quick-replicas"] = Preset(
+    description="the quick preset's runs deposited from seeds " + ", ".join(map(str, REPLICA_SEEDS)),
+    base=PRESETS["quick"].base,
+    variations=_replica_variations(),
+    velocity_drift_bound=PRESETS["quick"].velocity_drift_bound,
+)
 
 
 def _merge(base, change):
@@ -165,8 +188,9 @@ def _merge(base, change):
 def run_name(config):
     """A readable file name of a configuration."""
     p, c = config.particles, config.chute
+    seed = f"_seed{config.run.seed}" if config.run.seed else ""
     return (f"{p.shape}_ef{p.elliptic_factor:g}_mupw{config.base.friction:g}_th{c.angle_deg:g}_H{c.height:g}"
-            f"_g{c.gravity:g}_rho{p.density:g}")
+            f"_g{c.gravity:g}_rho{p.density:g}{seed}")
 
 
 def preset_configs(preset):

@@ -1,4 +1,4 @@
-"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | fit | hstop``.
+"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | fit | replicas | hstop``.
 
 ::
 
@@ -7,8 +7,9 @@
     granular-slip windows RUN.h5 [--window SECONDS] [--every SECONDS] [-o WINDOWS.csv]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
-    granular-slip campaign {paper,quick} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
+    granular-slip campaign {paper,quick,quick-replicas} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
+    granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
     granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
@@ -242,6 +243,29 @@ def _fit(args):
                   f"({entry['n_points']} runs)")
 
 
+def _replicas(args):
+    from granular_slip.analysis.replicas import replica_table
+
+    missing = [p for p in args.presets if not (Path(args.data) / "processed" / p / "runs.csv").exists()]
+    if missing:
+        raise CommandError(f"presets: no processed runs of {', '.join(missing)} in {Path(args.data) / 'processed'}: "
+                           f"run 'granular-slip campaign {missing[0]}' first", 2)
+    table = replica_table(args.data, args.presets)
+    if args.output:
+        with atomic_write(args.output) as temporary:
+            Path(temporary).write_text(json.dumps(json_ready(table), allow_nan=False, indent=1) + "\n")
+        print(f"replica fits written to {args.output}")
+        return
+    for shape, entry in table.items():
+        seeds = ", ".join(f"seed {e['seed']}: " + ("no fit" if e["A"] is None else f"A {e['A']:.3g}, B {e['B']:.3g}")
+                          for e in entry["fits"])
+        print(f"{shape:10s} {seeds}")
+        if entry["A_interval"] is not None:
+            print(f"{'':10s} {entry['confidence']:.0%} interval of one more realisation: "
+                  f"A [{entry['A_interval'][0]:.3g}, {entry['A_interval'][1]:.3g}], "
+                  f"B [{entry['B_interval'][0]:.3g}, {entry['B_interval'][1]:.3g}]")
+
+
 def _hstop(args):
     from granular_slip.analysis.hstop import run_hstop_campaign
 
@@ -292,7 +316,7 @@ def build_parser():
     profiles.set_defaults(handler=_profiles)
 
     campaign = commands.add_parser("campaign", help="run a preset's configurations (resumable)")
-    campaign.add_argument("preset", choices=("paper", "quick"))
+    campaign.add_argument("preset", choices=("paper", "quick", "quick-replicas"))
     campaign.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     campaign.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler instead")
     campaign.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")
@@ -311,6 +335,13 @@ def build_parser():
     fit.add_argument("--json", action="store_true", help="print one JSON object")
     fit.add_argument("-o", "--output", metavar="FIT.json", help="write the JSON object to this file (atomically)")
     fit.set_defaults(handler=_fit)
+
+    replicas = commands.add_parser("replicas", help="fit each deposit seed of realisations of one campaign, and their spread")
+    replicas.add_argument("presets", nargs="+", choices=("quick", "quick-replicas"), metavar="PRESET",
+                          help="campaigns that are realisations of the same runs (quick, quick-replicas)")
+    replicas.add_argument("--data", default="data", metavar="DIR")
+    replicas.add_argument("-o", "--output", metavar="REPLICAS.json", help="write the JSON object to this file (atomically)")
+    replicas.set_defaults(handler=_replicas)
 
     hstop = commands.add_parser("hstop", help="bracket h_stop(theta) by bisection on the bed height")
     hstop.add_argument("angles", nargs="+", type=float, metavar="ANGLE", help="chute angles [deg]")
