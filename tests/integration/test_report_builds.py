@@ -116,7 +116,7 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
     scatter = json.loads((paths.processed("quick") / "replicas.json").read_text())["regular"]
-    assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} | "
+    assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} "
             f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
