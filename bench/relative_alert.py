@@ -65,7 +65,7 @@ def main():
         sim = run.sim
         absolute_alert_difference = first_step_difference(sim, twin)
         v = sim._state[: sim.n_bodies]
-        motion = relative_motion(sim.positions, v, sim.detector.radii, layer=2.0 * float(np.max(sim.detector.radii)))
+        motion = relative_motion(sim.positions, v, sim.detector.radii, layer=sim.flow_layer)
         before = dict(sim.timings)
         started = time.perf_counter()
         audit = []

@@ -219,6 +219,12 @@ def _campaign(args):
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
 
 
+def _write_json(path, table):
+    """Write ``table`` as indented JSON, atomically."""
+    with atomic_write(path) as temporary:
+        Path(temporary).write_text(json.dumps(json_ready(table), allow_nan=False, indent=1) + "\n")
+
+
 def _fit(args):
     from granular_slip.analysis.fit import fit_table
 
@@ -227,8 +233,7 @@ def _fit(args):
         raise CommandError(f"no processed runs in {Path(args.data) / 'processed' / args.preset / 'runs.csv'}: "
                            f"run 'granular-slip campaign {args.preset}' first", 2)
     if args.output:
-        with atomic_write(args.output) as temporary:
-            Path(temporary).write_text(json.dumps(json_ready(table), allow_nan=False, indent=1) + "\n")
+        _write_json(args.output, table)
         print(f"fit written to {args.output}")
         return
     if args.json:
@@ -252,8 +257,7 @@ def _replicas(args):
                            f"run 'granular-slip campaign {missing[0]}' first", 2)
     table = replica_table(args.data, args.presets)
     if args.output:
-        with atomic_write(args.output) as temporary:
-            Path(temporary).write_text(json.dumps(json_ready(table), allow_nan=False, indent=1) + "\n")
+        _write_json(args.output, table)
         print(f"replica fits written to {args.output}")
         return
     for shape, entry in table.items():

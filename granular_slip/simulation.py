@@ -249,7 +249,8 @@ class Simulation:
         # the horizon times the largest relative speed
         horizon = ALERT_HORIZON_STEPS * self.dt
         alert = max(self.alert_distance, horizon * float(np.max(motion.speeds)))
-        contacts = self.detector.detect(self.positions, self.angles, alert, velocities=begin[:n], horizon=horizon)
+        contacts = self.detector.detect(self.positions, self.angles, alert, velocities=begin[:n], horizon=horizon,
+                                        motion=motion)
         toc = time.perf_counter()
         contacts = self.solver.in_sweep_order(contacts)
         materials0 = self._side_materials[contacts.bodies[:, 0]]

@@ -122,18 +122,21 @@ class ContactDetector:
         self._gaps = np.empty(capacity)
         self._arms = np.empty((capacity, 2, 2))
 
-    def cell_size(self, positions, velocities, alert, horizon):
+    def cell_size(self, positions, velocities, alert, horizon, motion=None):
         """Edge of the broad-phase cells [m]: the largest centre distance a kept pair can have.
 
         A pair is kept within r_i + r_j + max(alert, horizon w_ij), and w_ij is at most
         s_i + s_j + shear |y_i - y_j| (:mod:`~granular_slip.contact.relative_motion`),
         so its centre distance D obeys D <= max(2 r + alert, (2 r + 2 horizon s) / (1 - horizon shear))
-        with r the largest radius and s the largest relative speed.
+        with r the largest radius and s the largest relative speed. ``motion`` is the
+        :func:`~granular_slip.contact.relative_motion.relative_motion` of ``velocities`` in layers
+        2 r high, if the caller has it (computed here otherwise).
         """
         reach = 2.0 * float(np.max(self.radii))
         if horizon == 0.0:
             return reach + alert
-        motion = relative_motion(positions, velocities, self.radii, layer=reach)
+        if motion is None:
+            motion = relative_motion(positions, velocities, self.radii, layer=reach)
         contraction = 1.0 - horizon * motion.shear
         if contraction <= 0.0:
             raise FloatingPointError(
@@ -141,7 +144,7 @@ class ContactDetector:
                 "layers slide past each other by more than their distance")
         return max(reach + alert, (reach + 2.0 * horizon * float(np.max(motion.speeds))) / contraction)
 
-    def detect(self, positions, angles, alert, velocities=None, horizon=0.0):
+    def detect(self, positions, angles, alert, velocities=None, horizon=0.0, motion=None):
         """Contacts of the configuration (positions, angles).
 
         Parameters
@@ -160,6 +163,9 @@ class ContactDetector:
             as a whole finds the contacts of a bed at rest.
         horizon : float
             [s] >= 0; 0 keeps the fixed ``alert``.
+        motion : RelativeMotion, optional
+            The relative motion of ``velocities`` in layers two largest radii high, when the
+            caller has computed it already (the simulation's guard does): see `cell_size`.
 
         Returns
         -------
@@ -170,7 +176,7 @@ class ContactDetector:
         velocities = np.ascontiguousarray(velocities, dtype=np.float64)
         _narrow.transform(self.local_vertices, self.local_normals, self.offsets,
                           positions, angles, self.world_vertices, self.world_normals)
-        n_pairs = self._candidate_pairs(positions, velocities, alert, horizon)
+        n_pairs = self._candidate_pairs(positions, velocities, alert, horizon, motion)
         spin = np.abs(velocities[:, 2]) * self.radii
         wall_alerts = np.ascontiguousarray(
             np.maximum(alert, horizon * (np.abs(velocities[:, :2] @ self.wall_normals.T).T + spin)))
@@ -191,10 +197,10 @@ class ContactDetector:
                 self.wall_points, self.wall_normals, wall_alerts, count, *buffers)
         return Contacts(*(b[:count] for b in buffers))
 
-    def _candidate_pairs(self, positions, velocities, alert, horizon):
+    def _candidate_pairs(self, positions, velocities, alert, horizon, motion):
         if self.n_bodies < 2:
             return 0
-        cell = self.cell_size(positions, velocities, alert, horizon)
+        cell = self.cell_size(positions, velocities, alert, horizon, motion)
         period = self.periodic_length or 0.0
         if period and period < 3 * cell:
             raise ValueError(

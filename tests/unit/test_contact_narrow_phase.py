@@ -7,6 +7,7 @@ from shapely.geometry.polygon import orient
 from shapely.ops import nearest_points
 
 from granular_slip.contact import ContactDetector, _broad, _narrow
+from granular_slip.contact.relative_motion import relative_motion
 from granular_slip.geometry import elliptic_polygon, regular_polygon, rotate
 
 D = 1e-3  # reference diameter [m]
@@ -390,6 +391,9 @@ def test_pair_alerts_follow_relative_velocity_in_a_sheared_bed(seed):
                                   rng.normal(0, 1.0, n), rng.normal(0, 1000.0, n)))
     detector = make_detector(shapes, periodic_length=period)
     cell = detector.cell_size(positions, velocities, ALERT, horizon)
+    # the relative motion a caller already has gives the same cell
+    motion = relative_motion(positions, velocities, radii, layer=2 * radii.max())
+    assert detector.cell_size(positions, velocities, ALERT, horizon, motion) == cell
     assert cell > 2 * radii.max() + 2 * ALERT  # the velocities widen some alerts
     count, pairs, shifts = broad_phase(positions, radii, cell, ALERT, period, capacity=40 * n, velocities=velocities,
                                        horizon=horizon)
