@@ -5,7 +5,7 @@ INSTALLED := $(VENV)/.installed
 BUILT := $(VENV)/.built
 SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 
-.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop clean
+.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop hstop-from-flow clean
 
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -51,6 +51,10 @@ campaign-replicas: $(BUILT)
 
 hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2
+
+# the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed on its chute
+hstop-from-flow: $(BUILT)
+	$(VENV)/bin/granular-slip hstop 27 26 --launch-angle 30 --launch-duration 1 --jobs 2
 
 clean:
 	rm -rf build $(VENV)

@@ -21,7 +21,7 @@ import numpy as np
 
 from granular_slip.analysis.stress_balance import wall_slab_balance
 from granular_slip.campaign import write_profiles
-from granular_slip.chute_run import PROFILE_UNITS, _window_indices, summarize
+from granular_slip.chute_run import PROFILE_UNITS, window_indices, summarize
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
 
@@ -64,7 +64,7 @@ def main():
     config, provenance = run.config, run.provenance
     if config.run.contact_stress != "every_step":
         parser.error(f"{args.run}: not a run with run.contact_stress = 'every_step'")
-    window = _window_indices(run.frames, run.frames[0].time, config)
+    window = window_indices(run.frames, run.frames[0].time, config)
     series = {name: np.asarray(values) for name, values in run.series.items()}
     cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
     frames = [run.frames[k] for k in window]

@@ -5,6 +5,8 @@ writes figures/out/fig1_hstop.png and .pdf. Bars: the final bisection bracket,
 point at its midpoint; triangles: angles whose bracket stayed open (h_stop
 beyond the start interval); small symbols: every trial (dot flowed, cross
 stopped); line: the fitted law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
+In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the stopping
+protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), which the fit does not use.
 Without h_stop data the script says so and writes nothing.
 """
 import math
@@ -44,14 +46,32 @@ def main():
         if open_points:
             axis.plot([p.angle_deg for p in open_points], [p.low if above else p.high for p in open_points],
                       marker, color="black", mfc="none", linestyle="none", label=label)
+    from_flow = read_hstop(paths.HSTOP_FROM_FLOW)
+    if from_flow:
+        _draw_from_flow(axis, from_flow)
     note = _draw_fit(axis, bracketed)
     axis.set_xlabel(r"$\theta$ [deg]")
     axis.set_ylabel(r"$h_{stop} / d_p$")
-    axis.set_ylim(0, 1.1 * max(t.height for t in trials))
+    axis.set_ylim(0, 1.1 * max(t.height for p in points + from_flow for t in p.trials))
     axis.legend(loc="upper right")
     common.footer(figure, f"h_stop protocol: {len(points)} angles, {len(trials)} runs; {note}")
     common.save(figure, STEM)
     return 0
+
+
+def _draw_from_flow(axis, points):
+    """The stopping protocol's brackets, beside the start protocol's (slightly to the right)."""
+    shift = 0.12  # deg: keeps the two protocols' bars apart at the same angle
+    label = r"$h_{stop}$ from a flowing bed"
+    for p in points:
+        if p.bracketed:
+            axis.errorbar([p.angle_deg + shift], [p.h_stop], yerr=[[p.h_stop - p.low], [p.high - p.h_stop]], fmt="s",
+                          color="C1", capsize=2, label=label)
+        else:
+            above = math.isinf(p.high)
+            axis.plot([p.angle_deg + shift], [p.low if above else p.high], "^" if above else "v", color="C1",
+                      mfc="none", linestyle="none", label=label)
+        label = None
 
 
 def _draw_fit(axis, bracketed):

@@ -15,6 +15,8 @@ OUT = FIGURES / "out"
 MATPLOTLIBRC = FIGURES / "matplotlibrc"
 HSTOP = PROCESSED / "hstop"
 HSTOP_CSV = HSTOP / "hstop.csv"
+#: h_stop of the stopping protocol (beds set flowing first), written by ``make hstop-from-flow``.
+HSTOP_FROM_FLOW = PROCESSED / "hstop_launch30deg1s"
 PAPER = ROOT / "paper"
 GENERATED = PAPER / "_generated"
 VARIABLES_JSON = GENERATED / "variables.json"

@@ -189,8 +189,9 @@ def run_name(config):
     """A readable file name of a configuration."""
     p, c = config.particles, config.chute
     seed = f"_seed{config.run.seed}" if config.run.seed else ""
+    launch = f"_launch{c.launch_angle_deg:g}deg{c.launch_duration:g}s" if c.launched else ""
     return (f"{p.shape}_ef{p.elliptic_factor:g}_mupw{config.base.friction:g}_th{c.angle_deg:g}_H{c.height:g}"
-            f"_g{c.gravity:g}_rho{p.density:g}{seed}")
+            f"_g{c.gravity:g}_rho{p.density:g}{launch}{seed}")
 
 
 def preset_configs(preset):
@@ -319,7 +320,7 @@ def write_profiles(path, arrays):
 
 
 @contextmanager
-def _exclusive(path, *, wait):
+def exclusive(path, *, wait):
     """Hold an advisory lock on the file ``path`` (created if missing); yields whether it was
     acquired (always True with ``wait``)."""
     with open(path, "a") as handle:
@@ -387,7 +388,7 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
     it or has finished it."""
     config = RunConfig.from_toml(config_toml)
     chain = [lengthened(config, k) for k in range(max_extensions + 1)]
-    with _exclusive(f"{run_path}.lock", wait=False) as acquired:
+    with exclusive(f"{run_path}.lock", wait=False) as acquired:
         if not acquired or _recorded(out_dir, name, config, max_extensions):
             return None
         try:
@@ -408,7 +409,7 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
 
 def _record(out_dir, name, config, summary, velocity_drift_bound):
     """Add a finished run's row to runs.csv (merged with rows other processes wrote) and its profiles."""
-    with _exclusive(out_dir / "runs.csv.lock", wait=True):
+    with exclusive(out_dir / "runs.csv.lock", wait=True):
         rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
         rows[name] = processed_row(name, config, summary, velocity_drift_bound=velocity_drift_bound)
         write_rows(out_dir / "runs.csv", rows.values())
@@ -417,7 +418,7 @@ def _record(out_dir, name, config, summary, velocity_drift_bound):
 
 def _record_failure(out_dir, name, config, message):
     """Add a failed run to failures.csv (merged under the rows lock): later calls skip it."""
-    with _exclusive(out_dir / "runs.csv.lock", wait=True):
+    with exclusive(out_dir / "runs.csv.lock", wait=True):
         rows = {row["name"]: row for row in read_rows(out_dir / "failures.csv")}
         rows[name] = {"name": name, "run_id": config.run_id(), "reason": message}
         write_rows(out_dir / "failures.csv", rows.values(), FAILURE_COLUMNS)
@@ -559,7 +560,7 @@ def _held(lock_path):
     """Whether a process holds the run lock at ``lock_path`` (taken and released at once when free)."""
     if not Path(lock_path).exists():
         return False
-    with _exclusive(lock_path, wait=False) as acquired:
+    with exclusive(lock_path, wait=False) as acquired:
         return not acquired
 
 

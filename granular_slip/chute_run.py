@@ -1,5 +1,10 @@
 """A whole chute run: deposit, tilt, flow, sample, write the run file.
 
+With ``chute.launch_angle_deg`` the tilt goes to that angle, and the chute is
+set to ``chute.angle_deg`` after ``chute.launch_duration`` (a whole number of
+steps, counted from the tilt, as every time below): the bed is observed on its
+chute after being set flowing on a steeper one.
+
 Sampling during the flow (times counted from the tilt):
 
 * every ``run.sampling_interval``: one row of the time series (kinetic energy,
@@ -97,7 +102,7 @@ class ChuteRun:
         steps = _step_counts(config)
         self.sample_every, self.snapshot_every = steps["sample_every"], steps["snapshot_every"]
         self.flow_steps, self.window_steps = steps["flow_steps"], steps["window_steps"]
-        self.settle_steps = steps["settle_steps"]
+        self.settle_steps, self.launch_steps = steps["settle_steps"], steps["launch_steps"]
         if self.window_steps // self.sample_every < MIN_WINDOW_SAMPLES:
             raise ConfigError(
                 f"run.averaging_window = {run.averaging_window!r} is out of range: must hold at least "
@@ -116,6 +121,7 @@ class ChuteRun:
         self.wall_seconds = 0.0
         self._interval = []
         self.restored_from = None
+        self.frames_dropped = 0  # snapshots left behind when the run was carried (granular_slip.carry)
         if resume:
             saved = next((p for p in (self.checkpoint_path, end_state_path(self.path)) if p.exists()), None)
             if saved is not None:
@@ -180,6 +186,8 @@ class ChuteRun:
         self._interval.append((report.iterations, report.converged,
                                float(np.sum(impulses[:, 0])), float(np.sum(impulses[:, 1]))))
         flow_step = sim.step_count - self.tilt_step
+        if flow_step == self.launch_steps:  # the launch is over: the chute goes to its angle
+            sim.set_gravity(tilted_gravity(self.config.chute.angle_deg, self.config.chute.gravity))
         if flow_step % self.sample_every == 0:
             self._sample(flow_step)
         in_window = flow_step > self.flow_steps - self.window_steps
@@ -214,7 +222,8 @@ class ChuteRun:
         sim = self.sim
         profiles = Profiles(self._grid(), self.config.particles.density).accumulate(sim.frame())
         self.bed_height = bed_height_from_profile(profiles)
-        sim.set_gravity(tilted_gravity(self.config.chute.angle_deg, self.config.chute.gravity))
+        chute = self.config.chute
+        sim.set_gravity(tilted_gravity(chute.launch_angle_deg if chute.launched else chute.angle_deg, chute.gravity))
         self.phase = "flow"
         self.tilt_step = sim.step_count
         self.frames.append(sim.frame())
@@ -285,6 +294,8 @@ class ChuteRun:
         provenance = collect_provenance(seed=self.config.run.seed, wall_time_s=self.wall_seconds)
         provenance.update({"status": status, "bed_height_m": self.bed_height,
                            "settled_at_rest": int(self.settled_at_rest), **self._cost()})
+        if self.frames_dropped:
+            provenance["carried_frames_dropped"] = self.frames_dropped
         write_run(self.path, config_toml=self.config.to_toml(), run_id=self.config.run_id(),
                   provenance=provenance, frames=self.frames or [self.sim.frame()],
                   series=self._series_arrays(), profiles=profiles, wall=wall,
@@ -310,6 +321,7 @@ class ChuteRun:
             "stress_sum": self._stress_sum,
             "stress_steps": self._stress_steps,
             "config_toml": self.config.to_toml(),
+            "frames_dropped": self.frames_dropped,
         })
         state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
         return state
@@ -333,6 +345,7 @@ class ChuteRun:
         self.frame_stress = list(run.contact_stress[: state["n_frames"]]) if run else []
         if "stress_sum" in state:  # states saved before every-step contact stress have none under way
             self._stress_sum, self._stress_steps = np.asarray(state["stress_sum"]), int(state["stress_steps"])
+        self.frames_dropped = int(state.get("frames_dropped", 0))  # states saved before carrying have none
         self.restored_from = Path(saved)
 
     def _check_extension(self, config, state, saved):
@@ -513,10 +526,11 @@ def _step_counts(config):
     return {"sample_every": max(1, round(run.sampling_interval / dt)),
             "snapshot_every": max(1, round(run.snapshot_interval / dt)),
             "flow_steps": round(run.duration / dt), "window_steps": round(run.averaging_window / dt),
-            "settle_steps": round(run.settle_duration / dt)}
+            "settle_steps": round(run.settle_duration / dt),
+            "launch_steps": round(config.chute.launch_duration / dt) if config.chute.launched else 0}
 
 
-def _window_indices(frames, tilt_time, config):
+def window_indices(frames, tilt_time, config):
     """Indices of the frames of the final averaging window (those of the samples), the flow starting
     at ``tilt_time`` and ending at ``config.run.duration``."""
     dt, steps = config.dt(), _step_counts(config)
@@ -526,8 +540,8 @@ def _window_indices(frames, tilt_time, config):
 
 
 def _window_frames(frames, tilt_time, config):
-    """The frames of the final averaging window (see :func:`_window_indices`)."""
-    return [frames[k] for k in _window_indices(frames, tilt_time, config)]
+    """The frames of the final averaging window (see :func:`window_indices`)."""
+    return [frames[k] for k in window_indices(frames, tilt_time, config)]
 
 
 def _window_stress(frames, frame_stress, tilt_time, config):
@@ -541,7 +555,7 @@ def _window_stress(frames, frame_stress, tilt_time, config):
     """
     if config.run.contact_stress != "every_step":
         return None
-    window = _window_indices(frames, tilt_time, config)
+    window = window_indices(frames, tilt_time, config)
     missing = [frames[k].time - tilt_time for k in window if frame_stress[k] is None]
     if missing:
         raise ValueError(f"run.contact_stress = 'every_step': {len(missing)} frames of the window (from "

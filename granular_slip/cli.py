@@ -1,4 +1,4 @@
-"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | fit | replicas | hstop``.
+"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | carry | fit | replicas | hstop``.
 
 ::
 
@@ -8,9 +8,10 @@
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
     granular-slip campaign {paper,quick,quick-replicas} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
+    granular-slip carry {pack,unpack} PRESET [--data DIR]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
     granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
-    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR]
+    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--launch-angle DEG [--launch-duration S]]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
 and the command needs a complete one, or when the simulation fails; 2 on bad
@@ -219,6 +220,18 @@ def _campaign(args):
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
 
 
+def _carry(args):
+    from granular_slip.carry import pack, unpack
+
+    runs, carried = Path(args.data) / "runs" / args.preset, Path(args.data) / "carry" / args.preset
+    if args.action == "pack":
+        for name, (kept, dropped) in pack(runs, carried).items():
+            print(f"{name}: packed into {carried} ({kept} frames kept, {dropped} snapshots dropped)")
+    else:
+        for name, outcome in unpack(carried, runs).items():
+            print(f"{name}: {outcome}")
+
+
 def _write_json(path, table):
     """Write ``table`` as indented JSON, atomically."""
     with atomic_write(path) as temporary:
@@ -271,10 +284,14 @@ def _replicas(args):
 
 
 def _hstop(args):
-    from granular_slip.analysis.hstop import run_hstop_campaign
+    from granular_slip.analysis.hstop import LAUNCH, hstop_directory, run_hstop_campaign
 
-    run_hstop_campaign(args.angles, root=args.data, jobs=args.jobs, progress=args.progress)
-    print(f"h_stop written to {Path(args.data) / 'processed' / 'hstop'}")
+    if args.launch_angle is None and args.launch_duration is not None:
+        raise CommandError("hstop: --launch-duration needs --launch-angle", 2)
+    duration = LAUNCH[1] if args.launch_duration is None else args.launch_duration
+    launch = None if args.launch_angle is None else (args.launch_angle, duration)
+    run_hstop_campaign(args.angles, root=args.data, launch=launch, jobs=args.jobs, progress=args.progress)
+    print(f"h_stop written to {Path(args.data) / 'processed' / hstop_directory(launch)}")
 
 
 def build_parser():
@@ -347,11 +364,22 @@ def build_parser():
     replicas.add_argument("-o", "--output", metavar="REPLICAS.json", help="write the JSON object to this file (atomically)")
     replicas.set_defaults(handler=_replicas)
 
+    carry = commands.add_parser("carry", help="pack unfinished runs small enough to commit, or unpack them")
+    carry.add_argument("action", choices=("pack", "unpack"),
+                       help="pack: data/runs/PRESET -> data/carry/PRESET; unpack: back, where no run is under way")
+    carry.add_argument("preset", choices=("paper", "quick", "quick-replicas"))
+    carry.add_argument("--data", default="data", metavar="DIR")
+    carry.set_defaults(handler=_carry)
+
     hstop = commands.add_parser("hstop", help="bracket h_stop(theta) by bisection on the bed height")
     hstop.add_argument("angles", nargs="+", type=float, metavar="ANGLE", help="chute angles [deg]")
     hstop.add_argument("--jobs", type=int, default=1)
     hstop.add_argument("--data", default="data", metavar="DIR")
     hstop.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
+    hstop.add_argument("--launch-angle", type=float, metavar="DEG",
+                       help="stopping protocol: set each bed flowing at this angle first [deg]")
+    hstop.add_argument("--launch-duration", type=float, metavar="S",
+                       help="how long the launch lasts [s] (default: that of analysis.hstop.LAUNCH, 1 s)")
     hstop.set_defaults(handler=_hstop)
     return parser
 

@@ -182,6 +182,15 @@ class Chute(_Section):
         Periodic length / d_p [1], >= 5.
     gravity : float
         Gravitational acceleration g [m/s^2], > 0.
+    launch_angle_deg : float or None
+        Inclination of the first ``launch_duration`` seconds after the tilt [degrees], in
+        [0, 90), after which the chute is set to ``angle_deg``: a bed set flowing on a steeper
+        chute, then observed on this one (the stopping protocol of h_stop). None (the default):
+        the chute is at ``angle_deg`` from the tilt on.
+    launch_duration : float or None
+        Duration of that launch [s], > 0; given together with ``launch_angle_deg``, at least
+        one time step and at most ``run.duration - run.averaging_window`` (the window sees
+        ``angle_deg``).
     """
 
     section: ClassVar[str] = "chute"
@@ -189,6 +198,19 @@ class Chute(_Section):
     height: float = _number(30.0, gt=0)
     length: float = _number(40.0, ge=5)
     gravity: float = _number(9.81, gt=0)
+    launch_angle_deg: float | None = _number(None, ge=0, lt=90, optional=True)
+    launch_duration: float | None = _number(None, gt=0, optional=True)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if (self.launch_angle_deg is None) != (self.launch_duration is None):
+            raise ConfigError("chute.launch_angle_deg and chute.launch_duration: give both or neither, got "
+                              f"{self.launch_angle_deg!r} and {self.launch_duration!r}")
+
+    @property
+    def launched(self):
+        """bool: The flow starts on a launch at ``launch_angle_deg``."""
+        return self.launch_angle_deg is not None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -318,6 +340,13 @@ class RunConfig:
             raise ConfigError(
                 f"run.sampling_interval = {self.run.sampling_interval!r} is out of range: "
                 f"must be > 0 and >= the time step {self.dt()!r} s"
+            )
+        observed = self.run.duration - self.run.averaging_window
+        if self.chute.launched and not self.dt() <= self.chute.launch_duration <= observed:
+            raise ConfigError(
+                f"chute.launch_duration = {self.chute.launch_duration!r} is out of range: must be >= the time step "
+                f"{self.dt()!r} s and <= run.duration - run.averaging_window = {observed!r} s (the window observes "
+                "chute.angle_deg)"
             )
 
     def dt(self):

@@ -28,7 +28,7 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
                                         LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, TRAJECTORY_COLUMNS, chi_square_bound,
                                         fit_slip_law, fit_table, letter_agreement, normalized_residuals,
                                         partition_runs, reduced_chi_square, slip_law, wall_ratio)
-from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LOW,  # noqa: E402
+from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
                                           MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
                                           fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
@@ -494,7 +494,35 @@ def fig1_markdown(has_hstop, v):
                 "Run the protocol with `granular_slip.analysis.hstop.run_hstop_campaign` and rebuild.\n```\n")
     return ("```{figure} ../figures/out/fig1_hstop.png\n:name: fig-hstop\n:width: 80%\n\n"
             f"**Fig. 1.** Ours: h_stop(θ) from {v['hstop_n_runs']} runs at {v['hstop_n_angles']} inclinations; bars: final "
-            "bisection brackets; line: the fitted law.\n```\n")
+            "bisection brackets; line: the fitted law; in colour, the stopping protocol's brackets (below).\n```\n"
+            + from_flow_markdown())
+
+
+def _bracket(point):
+    """An h_stop bracket as the book prints it."""
+    if point.bracketed:
+        return f"[{number(point.low)}, {number(point.high)}] d"
+    return f"> {number(point.low)} d" if math.isinf(point.high) else f"< {number(point.high)} d"
+
+
+def from_flow_markdown():
+    """The stopping protocol's brackets beside the start protocol's, and its trials."""
+    points = read_hstop(paths.HSTOP_FROM_FLOW)
+    if not points:
+        return ("\n```{note}\nNo h_stop from flowing beds yet: `make hstop-from-flow` writes "
+                f"`{paths.HSTOP_FROM_FLOW.relative_to(paths.ROOT)}`.\n```\n")
+    angle, duration = LAUNCH
+    start = {p.angle_deg: p for p in read_hstop(paths.HSTOP)}
+    lines = [f"\n**From a flowing bed.** Each bed was first set flowing at {number(angle)}° for {number(duration)} s, "
+             "then observed on its chute as in the start protocol (`make hstop-from-flow`).\n",
+             "| θ [deg] | h_stop, tilted from rest | h_stop, from a flowing bed |", "|---|---|---|"]
+    lines += [f"| {number(p.angle_deg)} | {_bracket(start[p.angle_deg]) if p.angle_deg in start else NOT_AVAILABLE} | "
+              f"{_bracket(p)} |" for p in points]
+    lines += ["", "| θ [deg] | H / d | ⟨v_x⟩ at the end of the launch [m/s] | ⟨v_x⟩ over the final "
+              f"{number(VERDICT_WINDOW)} s [m/s] | verdict |", "|---|---|---|---|---|"]
+    lines += [f"| {number(p.angle_deg)} | {number(t.height)} | {number(t.launch_velocity)} | "
+              f"{number(t.mean_velocity)} | {'flows' if t.flowing else 'stopped'} |" for p in points for t in p.trials]
+    return "\n".join(lines) + "\n"
 
 
 def presets_markdown():

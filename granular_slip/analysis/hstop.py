@@ -40,7 +40,22 @@ report: a bed that decelerates by less than 5 % per window is counted as
 flowing, and the bed starts from rest, so the threshold found is that of a
 deposited bed set in motion by the tilt (Pouliquen's h_stop is measured on a
 flow that stops; the two differ by the hysteresis between starting and
-stopping).
+stopping: the stopping protocol below measures the other).
+
+The stopping protocol. Pouliquen's h_stop is the thickness at which a flow
+stops. With a launch (``launch=(angle, duration)``, ``granular-slip hstop
+--launch-angle``) every trial is set flowing first: the deposit is tilted to
+the launch angle, steeper than theta, and after the launch duration the chute
+goes to theta (``chute.launch_angle_deg``, :mod:`granular_slip.chute_run`);
+the observation (``run.duration`` of the base, 2 s) and its verdict follow the
+launch. A trial records the bed's <v_x> over the launch's last
+:data:`LAUNCH_SAMPLE` (``launch_velocity``): a bed that was not flowing then
+(below ``FLOW_VELOCITY sqrt(g d)``) did not start on the launch, and its "stopped"
+says nothing about stopping. A bed that outruns the time step during the launch
+ends the search with an error (the launch is too steep or too long for it); after
+the launch it flows, as in the start protocol. These trials have their own run
+files (the run name carries the launch) and their own output directory,
+``processed/hstop_launch<angle>deg<duration>s/``.
 
 The fit. ``tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L)``
 with h = h_stop / d (Pouliquen 1999) is fitted by least squares on tan theta
@@ -80,6 +95,12 @@ DECELERATION = VELOCITY_DRIFT
 #: its last 0.3 s; over 1 s a fluctuation of a flowing bed no longer reads as a stop, while a bed
 #: on its way to rest (its velocity halves within a second) still does.
 VERDICT_WINDOW = 1.0
+#: Final part of a launch over which a trial's launch_velocity is averaged [s].
+LAUNCH_SAMPLE = 0.1
+#: The launch of the stopping protocol as published (``make hstop-from-flow``): 1 s at 30 deg, where
+#: beds of 11 d and more start from rest (data/processed/hstop/), so that the beds near theta1,
+#: whose h_stop from rest lies above 16 d, are flowing when the chute is lowered.
+LAUNCH = (30.0, 1.0)
 #: Probability of the intervals of the h_stop fit.
 CONFIDENCE = 0.95
 #: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
@@ -95,17 +116,19 @@ HSTOP_BASE = {
             "snapshot_interval": 0.5, "checkpoint_interval": 2000},
 }
 HSTOP_COLUMNS = ("angle_deg", "h_stop_low", "h_stop_high", "h_stop")
-TRIAL_COLUMNS = ("angle_deg", "height", "flowing", "mean_velocity")
+TRIAL_COLUMNS = ("angle_deg", "height", "flowing", "mean_velocity", "launch_velocity")
 
 
 @dataclass(frozen=True)
 class Trial:
-    """One bed tried: inclination [deg], height H / d, verdict and <v_x> over the window [m/s]."""
+    """One bed tried: inclination [deg], height H / d, verdict, <v_x> over the window [m/s] and
+    <v_x> at the end of its launch [m/s] (NaN without a launch)."""
 
     angle_deg: float
     height: float
     flowing: bool
     mean_velocity: float
+    launch_velocity: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -209,8 +232,8 @@ def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESO
     angles_deg : sequence of float
         Inclinations [degrees].
     is_flowing : callable
-        ``is_flowing(angle_deg, height_over_d) -> (bool, mean_velocity)``, e.g.
-        :func:`run_hstop_point`.
+        ``is_flowing(angle_deg, height_over_d) -> (bool, mean_velocity, launch_velocity)``,
+        e.g. :func:`run_hstop_point`.
     low, high, resolution, max_bisections
         As in :class:`Bisection`.
 
@@ -223,8 +246,8 @@ def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESO
     for angle in angles_deg:
         search = Bisection(angle, low=low, high=high, resolution=resolution, max_bisections=max_bisections)
         while (height := search.next_height()) is not None:
-            flows, velocity = is_flowing(angle, height)
-            search.record(Trial(float(angle), height, bool(flows), float(velocity)))
+            flows, velocity, launch_velocity = is_flowing(angle, height)
+            search.record(Trial(float(angle), height, bool(flows), float(velocity), float(launch_velocity)))
         points.append(search.result())
     return points
 
@@ -270,7 +293,7 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     return bool(flows), mean
 
 
-def make_hstop_config(angle_deg, height_over_d, base_config=None):
+def make_hstop_config(angle_deg, height_over_d, base_config=None, launch=None):
     """The configuration of one trial.
 
     Parameters
@@ -281,20 +304,28 @@ def make_hstop_config(angle_deg, height_over_d, base_config=None):
         Bed height H / d.
     base_config : RunConfig, optional
         Everything else; default :data:`HSTOP_BASE`.
+    launch : (float, float), optional
+        Launch angle [degrees] and duration [s] of the stopping protocol; the flow then lasts the
+        launch and the base's ``run.duration`` of observation.
 
     Returns
     -------
     RunConfig
     """
     base = _base(base_config)
-    return replace(base, chute=replace(base.chute, angle_deg=float(angle_deg), height=float(height_over_d)))
+    chute = replace(base.chute, angle_deg=float(angle_deg), height=float(height_over_d))
+    if launch is None:
+        return replace(base, chute=chute)
+    angle, duration = map(float, launch)
+    return replace(base, chute=replace(chute, launch_angle_deg=angle, launch_duration=duration),
+                   run=replace(base.run, duration=base.run.duration + duration))
 
 
 def _base(base_config):
     return RunConfig.from_dict(HSTOP_BASE) if base_config is None else base_config
 
 
-def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, progress=False):
+def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, launch=None, progress=False):
     """Run one trial (or reuse its complete run file) and judge whether the bed flows.
 
     The run file is ``run_dir/<name>.h5`` (:func:`granular_slip.campaign.run_name`);
@@ -305,19 +336,25 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
     ----------
     angle_deg, height_over_d : float
     run_dir : path
-    base_config : RunConfig, optional
+    base_config, launch
         See :func:`make_hstop_config`.
     progress : bool or None
         Progress bar of the run.
 
     Returns
     -------
-    (bool, float)
-        The verdict of :func:`flow_verdict` and <v_x> [m/s]; a trial that stops on a runaway
-        velocity (:class:`~granular_slip.simulation.RunawayVelocity`) flows, with <v_x> over the
-        last :data:`VERDICT_WINDOW` before it stopped.
+    (bool, float, float)
+        The verdict of :func:`flow_verdict`, <v_x> [m/s], and <v_x> over the launch's last
+        :data:`LAUNCH_SAMPLE` [m/s] (NaN without a launch). A trial that stops on a runaway
+        velocity (:class:`~granular_slip.simulation.RunawayVelocity`) after its launch flows, with
+        <v_x> over the last :data:`VERDICT_WINDOW` before it stopped.
+
+    Raises
+    ------
+    RunawayVelocity
+        When it stops so during its launch.
     """
-    config = make_hstop_config(angle_deg, height_over_d, base_config)
+    config = make_hstop_config(angle_deg, height_over_d, base_config, launch)
     path = Path(run_dir) / f"{run_name(config)}.h5"
     done = complete_run(path, config)
     if done is not None:
@@ -326,37 +363,60 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, prog
         run = ChuteRun(config, path, resume=True)
         try:
             run.execute(progress=progress)
-        except RunawayVelocity:  # the bed sped up until a grain outran the time step: it flows
+        except RunawayVelocity as exc:  # the bed sped up until a grain outran the time step: it flows
             time, velocity = np.asarray(run.series["time"]), np.asarray(run.series["mean_velocity"])
-            return True, float(np.mean(velocity[time >= time[-1] - VERDICT_WINDOW])) if time.size else math.nan
+            if config.chute.launched and (not time.size or time[-1] <= config.chute.launch_duration):
+                raise RunawayVelocity(f"h_stop trial at {angle_deg:g} deg, H = {height_over_d:g} d: the bed ran "
+                                      f"away during its launch at {config.chute.launch_angle_deg:g} deg; choose a "
+                                      f"gentler or shorter launch ({exc})") from exc
+            flowing = float(np.mean(velocity[time >= time[-1] - VERDICT_WINDOW])) if time.size else math.nan
+            return True, flowing, _launch_velocity(config, time, velocity)
         series = {name: np.asarray(values) for name, values in run.series.items()}
     scale = math.sqrt(config.chute.gravity * config.particles.diameter)
-    return flow_verdict(series["time"], series["mean_velocity"], window=VERDICT_WINDOW, velocity_scale=scale)
+    flows, velocity = flow_verdict(series["time"], series["mean_velocity"], window=VERDICT_WINDOW,
+                                   velocity_scale=scale)
+    return flows, velocity, _launch_velocity(config, series["time"], series["mean_velocity"])
 
 
-def _measure_angle(angle_deg, base_toml, run_dir, protocol):
+def _launch_velocity(config, time, mean_velocity):
+    """<v_x> over the last LAUNCH_SAMPLE of the launch of ``config`` [m/s]; NaN without one."""
+    if not config.chute.launched:
+        return math.nan
+    end = config.chute.launch_duration * (1 + 1e-9)
+    last = (time <= end) & (time > end - LAUNCH_SAMPLE)
+    return float(np.mean(mean_velocity[last]))
+
+
+def _measure_angle(angle_deg, base_toml, run_dir, launch, protocol):
     """Worker: the whole bisection at one angle with real runs."""
     base = RunConfig.from_toml(base_toml)
-    return measure_hstop([angle_deg], lambda a, h: run_hstop_point(a, h, run_dir=run_dir, base_config=base),
-                         **protocol)[0]
+    return measure_hstop(
+        [angle_deg], lambda a, h: run_hstop_point(a, h, run_dir=run_dir, base_config=base, launch=launch),
+        **protocol)[0]
 
 
-def run_hstop_campaign(angles_deg, *, root, base_config=None, jobs=1, progress=None, low=LOW, high=HIGH,
-                       resolution=RESOLUTION, max_bisections=MAX_BISECTIONS):
+def hstop_directory(launch=None):
+    """The name of the processed directory of a protocol: ``hstop``, or with a launch
+    ``hstop_launch<angle>deg<duration>s``."""
+    return "hstop" if launch is None else "hstop_launch{:g}deg{:g}s".format(*map(float, launch))
+
+
+def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=1, progress=None, low=LOW,
+                       high=HIGH, resolution=RESOLUTION, max_bisections=MAX_BISECTIONS):
     """Measure h_stop at several angles with chute runs, one process per angle.
 
     Run files go to ``root/runs/hstop/``; after each angle, ``hstop.csv`` and
-    ``trials.csv`` in ``root/processed/hstop/`` are rewritten (atomically) with
-    every angle finished so far. Rerunning reuses complete run files, so an
-    interrupted campaign resumes.
+    ``trials.csv`` in ``root/processed/<hstop_directory(launch)>/`` are rewritten
+    (atomically) with every angle finished so far. Rerunning reuses complete run
+    files, so an interrupted campaign resumes.
 
     Parameters
     ----------
     angles_deg : sequence of float
     root : path
         The repository's ``data/`` directory.
-    base_config : RunConfig, optional
-        See :func:`make_hstop_config`.
+    base_config, launch
+        See :func:`make_hstop_config`; a launch is the stopping protocol.
     jobs : int
         Worker processes.
     progress : bool or None
@@ -370,7 +430,9 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, jobs=1, progress=N
         In the order of ``angles_deg``.
     """
     root = Path(root)
-    run_dir, out_dir = root / "runs" / "hstop", root / "processed" / "hstop"
+    if launch is not None:  # checked before any run starts
+        make_hstop_config(float(angles_deg[0]), high, base_config, launch)
+    run_dir, out_dir = root / "runs" / "hstop", root / "processed" / hstop_directory(launch)
     for directory in (run_dir, out_dir):
         directory.mkdir(parents=True, exist_ok=True)
     base = _base(base_config)
@@ -379,7 +441,7 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, jobs=1, progress=N
     show = sys.stderr.isatty() if progress is None else progress
     with ProcessPoolExecutor(max_workers=jobs) as pool, tqdm(total=len(angles_deg), disable=not show,
                                                            unit="angle") as bar:
-        futures = {pool.submit(_measure_angle, float(a), base.to_toml(), str(run_dir), protocol): a
+        futures = {pool.submit(_measure_angle, float(a), base.to_toml(), str(run_dir), launch, protocol): a
                    for a in angles_deg}
         for future in as_completed(futures):
             done[futures[future]] = future.result()
@@ -401,7 +463,8 @@ def write_hstop(directory, points):
     _write_csv(directory / "hstop.csv", HSTOP_COLUMNS,
                [(p.angle_deg, p.low, p.high, p.h_stop) for p in points])
     _write_csv(directory / "trials.csv", TRIAL_COLUMNS,
-               [(t.angle_deg, t.height, t.flowing, t.mean_velocity) for p in points for t in p.trials])
+               [(t.angle_deg, t.height, t.flowing, t.mean_velocity, t.launch_velocity)
+                for p in points for t in p.trials])
 
 
 def _write_csv(path, columns, rows):
@@ -435,7 +498,7 @@ def read_hstop(directory):
         with (directory / "trials.csv").open(newline="") as handle:
             for row in csv.DictReader(handle):
                 trial = Trial(float(row["angle_deg"]), float(row["height"]), row["flowing"] == "True",
-                              float(row["mean_velocity"]))
+                              float(row["mean_velocity"]), float(row.get("launch_velocity", math.nan)))
                 trials.setdefault(trial.angle_deg, []).append(trial)
     return [HStopPoint(float(row["angle_deg"]), float(row["h_stop_low"]), float(row["h_stop_high"]),
                        tuple(trials.get(float(row["angle_deg"]), ()))) for row in rows]

@@ -49,6 +49,12 @@ ACCELERATING = {
             "snapshot_interval": 0.01, "checkpoint_interval": 100000},
 }
 
+#: The accelerating bed launched for 0.02 s (198 steps, not a whole number of 20-step sampling
+#: intervals) at 40 degrees, then on a chute of 10 degrees, where tan(10 deg) = 0.18 < mu_pw: it
+#: speeds up during the launch, then slows down.
+LAUNCHED = {**ACCELERATING, "chute": {**ACCELERATING["chute"], "angle_deg": 10.0, "launch_angle_deg": 40.0,
+                                      "launch_duration": 0.02}}
+
 
 def run(tmp_path_factory, name, sections):
     directory = tmp_path_factory.mktemp(name)
@@ -185,6 +191,36 @@ def test_base_impulses_account_for_the_change_of_momentum(accelerating):
     # the same sums in another order: rounding only, relative to the weight's impulse M g dt_sample
     scale = mass * config.chute.gravity * interval
     assert np.max(np.abs(change - impulse) / scale) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def launched(tmp_path_factory):
+    return run(tmp_path_factory, "launched", LAUNCHED)
+
+
+def test_a_launched_bed_feels_the_launch_angle_for_exactly_the_launch_steps(launched):
+    """The balance above, step by step: every step up to ``launch_duration / dt`` under the launch
+    angle, every later one under ``angle_deg``."""
+    _, run_file = launched
+    config = run_file.config
+    mass = float(run_file.frames[0].masses.sum())
+    length = config.chute.length * config.particles.diameter
+    dt, series = config.dt(), run_file.series
+    steps = np.rint(series["time"] / dt).astype(int)  # flow steps of the samples
+    launch_steps = round(config.chute.launch_duration / dt)
+    assert launch_steps % (steps[1] - steps[0]) != 0  # the switch falls inside a sampling interval
+    flow_step = np.arange(1, steps[-1] + 1)
+    sine = np.where(flow_step <= launch_steps, math.sin(math.radians(config.chute.launch_angle_deg)),
+                    math.sin(math.radians(config.chute.angle_deg)))
+    drive = np.array([np.sum(sine[a:b]) for a, b in zip(steps[:-1], steps[1:])]) * mass * config.chute.gravity * dt
+    change = mass * np.diff(series["mean_velocity"])
+    impulse = drive - length * series["base_shear_stress"][1:] * np.diff(series["time"])
+    scale = mass * config.chute.gravity * np.diff(series["time"])
+    # rounding only; a switch one step early or late leaves (sin 40 - sin 10) / 20 = 0.024
+    assert np.max(np.abs(change - impulse) / scale) < 1e-9
+    velocity = series["mean_velocity"]
+    assert velocity[steps == launch_steps - launch_steps % 20].item() > velocity[1]  # sped up on the launch
+    assert velocity[-1] < np.max(velocity)  # slowed down after it
 
 
 def test_accelerating_bed_is_not_steady(accelerating):

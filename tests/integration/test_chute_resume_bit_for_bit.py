@@ -91,6 +91,26 @@ def test_resume_after_a_crash_is_bit_for_bit(config_file, straight, tmp_path, ph
     assert_same_run(load_run(path), straight)
 
 
+#: TINY launched at 40 degrees for 0.03 s (297 steps, longer than a checkpoint interval), then at 29.
+LAUNCHED_CHUTE = {**TINY["chute"], "launch_angle_deg": 40.0, "launch_duration": 0.03}
+
+
+def test_resume_after_a_crash_in_the_launch_is_bit_for_bit(tmp_path):
+    config_file = write_config(tmp_path, "launched.toml", chute=LAUNCHED_CHUTE, run=TINY["run"])
+    reference = tmp_path / "straight.h5"
+    assert main(["run", str(config_file), "-o", str(reference), "--no-progress"]) == 0
+    straight = load_run(reference)
+    dt = straight.frames[0].dt
+    tilt_step = round(straight.frames[0].time / dt)
+    launch_end = tilt_step + round(LAUNCHED_CHUTE["launch_duration"] / dt)
+    checkpoint = -(-(tilt_step + 1) // CHECKPOINT_INTERVAL) * CHECKPOINT_INTERVAL  # the first of the flow
+    assert checkpoint + 37 < launch_end, "the scenario needs a checkpoint and the crash inside the launch"
+    path = tmp_path / "run.h5"
+    crash(config_file, path, checkpoint + 37)
+    assert main(["run", str(config_file), "-o", str(path), "--resume", "--no-progress"]) == 0
+    assert_same_run(load_run(path), straight)
+
+
 def test_crashed_run_is_reported_incomplete_and_resume_checks_the_config(config_file, straight, tmp_path, capsys):
     path = tmp_path / "run.h5"
     crash(config_file, path, crash_step(straight, "flow"))

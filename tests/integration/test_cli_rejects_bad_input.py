@@ -99,3 +99,15 @@ def test_version(capsys):
 
     assert main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"granular-slip {__version__}"
+
+
+@pytest.mark.parametrize(("options", "fragments"), [
+    (["--launch-angle", "95"], ("chute.launch_angle_deg = 95.0", ">= 0 and < 90")),
+    (["--launch-angle", "30", "--launch-duration", "0"], ("chute.launch_duration = 0.0", "> 0")),
+    (["--launch-angle", "30", "--launch-duration", "1e-6"], ("chute.launch_duration = 1e-06", ">= the time step")),
+    (["--launch-duration", "1"], ("--launch-duration needs --launch-angle",)),
+])
+def test_a_bad_launch_of_hstop_is_rejected_before_any_run(capsys, tmp_path, options, fragments):
+    # (the observation is added to the launch, so the window always follows it)
+    assert_rejected(capsys, ["hstop", "27", "--data", tmp_path, *options], *fragments)
+    assert not (tmp_path / "runs").exists()

@@ -118,6 +118,12 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     scatter = json.loads((paths.processed("quick") / "replicas.json").read_text())["regular"]
     assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} "
             f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
+    from granular_slip.analysis.hstop import read_hstop
+    for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
+        for t in point.trials:
+            n = generate_variables.number
+            assert (f"{n(t.angle_deg)} {n(t.height)} {n(t.launch_velocity)} {n(t.mean_velocity)} "
+                    f"{'flows' if t.flowing else 'stopped'}") in pages["results"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()

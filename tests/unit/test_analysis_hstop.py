@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import hstop as module_under_test
-from granular_slip.analysis.hstop import (HSTOP_BASE, VERDICT_WINDOW, Bisection, Trial, fit_hstop,
-                                          fit_hstop_asymptote, flow_verdict,
+from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, VERDICT_WINDOW, Bisection, Trial, fit_hstop,
+                                          fit_hstop_asymptote, flow_verdict, hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
                                           write_hstop)
+from granular_slip.campaign import run_name
 from granular_slip.config import RunConfig
 from granular_slip.simulation import RunawayVelocity, SimulationError
 
@@ -25,7 +26,7 @@ class FakeBed:
     def __call__(self, angle_deg, height_over_d):
         self.calls.append((angle_deg, height_over_d))
         flows = height_over_d > hstop_height(angle_deg, THETA1, THETA2, LENGTH)
-        return bool(flows), 0.05 if flows else 0.0
+        return bool(flows), 0.05 if flows else 0.0, 0.2  # as if launched at 0.2 m/s
 
 
 @pytest.mark.parametrize("angle", [23.5, 24.0, 25.0, 26.5, 28.0])
@@ -93,15 +94,30 @@ def test_make_hstop_config_has_the_letters_parameters():
     assert make_hstop_config(27.0, 12.5).run_id() != make_hstop_config(27.0, 13.0).run_id()
 
 
+def test_a_launched_trial_observes_as_long_after_its_launch():
+    plain, launched = make_hstop_config(27.0, 12.5), make_hstop_config(27.0, 12.5, launch=(30.0, 1.0))
+    assert (launched.chute.launch_angle_deg, launched.chute.launch_duration) == (30.0, 1.0)
+    assert launched.run.duration == plain.run.duration + 1.0
+    assert launched.run.averaging_window == plain.run.averaging_window
+    # its own run file and output directory, beside the start protocol's
+    assert run_name(launched) == run_name(plain) + "_launch30deg1s"
+    assert (hstop_directory(), hstop_directory((30.0, 1.0))) == ("hstop", "hstop_launch30deg1s")
+
+
 def test_csv_round_trip(tmp_path):
     points = measure_hstop([24.0, 28.0, 32.5], FakeBed())
     write_hstop(tmp_path, points)
     assert (tmp_path / "hstop.csv").read_text().splitlines()[0] == "angle_deg,h_stop_low,h_stop_high,h_stop"
-    assert (tmp_path / "trials.csv").read_text().splitlines()[0] == "angle_deg,height,flowing,mean_velocity"
+    assert (tmp_path / "trials.csv").read_text().splitlines()[0] == (
+        "angle_deg,height,flowing,mean_velocity,launch_velocity")
     back = read_hstop(tmp_path)
     assert [(p.angle_deg, p.low, p.high, p.trials) for p in back] == [
         (p.angle_deg, p.low, p.high, p.trials) for p in points]
     assert read_hstop(tmp_path / "absent") == []
+    # a trials.csv written before launches has no launch_velocity: NaN
+    lines = (tmp_path / "trials.csv").read_text().splitlines()
+    (tmp_path / "trials.csv").write_text("\n".join(line.rsplit(",", 1)[0] for line in lines) + "\n")
+    assert all(math.isnan(t.launch_velocity) for p in read_hstop(tmp_path) for t in p.trials)
 
 
 def test_fit_recovers_law_from_exact_points():
@@ -192,9 +208,20 @@ def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
             raise RunawayVelocity("runaway velocity at step 9 (t = 1.5 s) for bodies 7: moved more than 0.25 d_min")
 
     monkeypatch.setattr(module_under_test, "ChuteRun", RunningAway)
-    flows, velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path)
+    flows, velocity, launch_velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path)
     last = RunningAway(None, None, None).series
     assert flows and velocity == pytest.approx(np.mean(last["mean_velocity"][last["time"] >= 1.5 - VERDICT_WINDOW]))
+    assert math.isnan(launch_velocity)
+    # launched for 1 s: the runaway at 1.5 s is after the launch, so the bed flows, and it was
+    # flowing at the end of its launch (the samples of its last LAUNCH_SAMPLE)
+    flows, velocity, launch_velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path,
+                                                                         launch=(35.0, 1.0))
+    at_launch_end = (last["time"] <= 1.0 + 1e-9) & (last["time"] > 1.0 - LAUNCH_SAMPLE)
+    assert flows and launch_velocity == pytest.approx(np.mean(last["mean_velocity"][at_launch_end]))
+    assert np.count_nonzero(at_launch_end) == 10
+    # launched for 1.5 s or more, the runaway is in the launch: the trial is not judged
+    with pytest.raises(RunawayVelocity, match="during its launch at 35 deg"):
+        module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path, launch=(35.0, 1.5))
 
 
 def test_a_trial_whose_state_breaks_is_not_judged(monkeypatch, tmp_path):

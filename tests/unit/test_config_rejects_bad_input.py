@@ -44,6 +44,8 @@ BAD_VALUES = [
     ("chute", "height", 0.0, "> 0"),
     ("chute", "length", 4.0, ">= 5"),
     ("chute", "gravity", 0.0, "> 0"),
+    ("chute", "launch_angle_deg", 90.0, ">= 0 and < 90"),
+    ("chute", "launch_duration", 0.0, "> 0"),
     ("solver", "dt", -1e-4, "> 0"),
     ("solver", "dt_scaled", 0.0, "> 0"),
     ("solver", "theta", 0.4, ">= 0.5 and <= 1"),
@@ -89,6 +91,24 @@ def test_dt_and_dt_scaled_are_exclusive():
     with pytest.raises(ConfigError) as exc_info:
         RunConfig.from_dict(data)
     assert_one_line_naming(exc_info, "solver.dt and solver.dt_scaled", "at most one")
+
+
+@pytest.mark.parametrize("key", ["launch_angle_deg", "launch_duration"])
+def test_a_launch_needs_its_angle_and_its_duration(key):
+    with pytest.raises(ConfigError) as exc_info:
+        RunConfig.from_dict(with_value("chute", key, 0.2 if key == "launch_duration" else 35.0))
+    assert_one_line_naming(exc_info, "chute.launch_angle_deg and chute.launch_duration", "both or neither")
+
+
+# VALID observes 0.5 s (duration 1 s, window 0.5 s); its time step is 1.01e-4 s
+@pytest.mark.parametrize("duration", [0.6, 5e-5])
+def test_a_launch_must_last_a_step_and_end_before_the_window(duration):
+    data = with_value("chute", "launch_angle_deg", 35.0)
+    data["chute"]["launch_duration"] = duration
+    with pytest.raises(ConfigError) as exc_info:
+        RunConfig.from_dict(data)
+    assert_one_line_naming(exc_info, f"chute.launch_duration = {duration!r}", ">= the time step",
+                           "<= run.duration - run.averaging_window = 0.5 s")
 
 
 def test_unknown_key_is_rejected_by_name():

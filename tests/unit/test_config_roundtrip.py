@@ -1,4 +1,5 @@
 """RunConfig survives TOML and dict round trips; derived quantities are right."""
+import csv
 import math
 from pathlib import Path
 
@@ -101,3 +102,24 @@ def test_run_id_is_twelve_hex_digits_and_depends_on_the_seed():
 def test_sections_are_frozen():
     with pytest.raises(AttributeError):
         make_config().base.friction = 0.5
+
+
+def test_a_configuration_without_a_launch_keeps_its_toml_and_run_id():
+    # the launch keys are left out when None, so every run made before them keeps its run_id
+    config = make_config()
+    assert "launch" not in config.to_toml()
+    launched = RunConfig.from_dict({**config.to_dict(), "chute": {**config.to_dict()["chute"],
+                                                                   "launch_angle_deg": 35.0, "launch_duration": 1.0}})
+    assert launched.chute.launched and not config.chute.launched
+    assert RunConfig.from_toml(launched.to_toml()) == launched
+    assert launched.run_id() != config.run_id()
+
+
+@pytest.mark.parametrize("preset", ["paper", "quick", "quick-replicas"])
+def test_the_committed_runs_keep_their_run_ids(preset):
+    # a new configuration key must not change the run_id of a run made before it: the campaign would
+    # no longer recognise its rows and checkpoints
+    rows = list(csv.DictReader((CONFIGS.parent / "processed" / preset / "runs.csv").open(newline="")))
+    assert rows
+    for row in rows:
+        assert load_config(CONFIGS / preset / f"{row['name']}.toml").run_id() == row["run_id"], row["name"]
