@@ -37,6 +37,7 @@ report: $(BUILT)
 # the simulations behind data/ (hours: resumable, rerun to continue)
 # then the published slip-law fit of the campaign's runs (data/processed/<preset>/slip_law.json)
 campaign: $(BUILT)
+	$(VENV)/bin/granular-slip carry unpack paper
 	$(VENV)/bin/granular-slip campaign paper --jobs 2
 	$(VENV)/bin/granular-slip fit --preset paper -o data/processed/paper/slip_law.json
 
@@ -52,9 +53,9 @@ campaign-replicas: $(BUILT)
 hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2
 
-# the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed on its chute
+# the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed 6 s on its chute
 hstop-from-flow: $(BUILT)
-	$(VENV)/bin/granular-slip hstop 27 26 --launch-angle 30 --launch-duration 1 --jobs 2
+	$(VENV)/bin/granular-slip hstop 27 26 28 --launch-angle 30 --launch-duration 1 --jobs 2
 
 clean:
 	rm -rf build $(VENV)

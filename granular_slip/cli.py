@@ -11,7 +11,8 @@
     granular-slip carry {pack,unpack} PRESET [--data DIR]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
     granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
-    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--launch-angle DEG [--launch-duration S]]
+    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--max-bisections N]
+                        [--launch-angle DEG [--launch-duration S]]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
 and the command needs a complete one, or when the simulation fails; 2 on bad
@@ -284,13 +285,14 @@ def _replicas(args):
 
 
 def _hstop(args):
-    from granular_slip.analysis.hstop import LAUNCH, hstop_directory, run_hstop_campaign
+    from granular_slip.analysis.hstop import LAUNCH, MAX_BISECTIONS, hstop_directory, run_hstop_campaign
 
     if args.launch_angle is None and args.launch_duration is not None:
         raise CommandError("hstop: --launch-duration needs --launch-angle", 2)
     duration = LAUNCH[1] if args.launch_duration is None else args.launch_duration
     launch = None if args.launch_angle is None else (args.launch_angle, duration)
-    run_hstop_campaign(args.angles, root=args.data, launch=launch, jobs=args.jobs, progress=args.progress)
+    run_hstop_campaign(args.angles, root=args.data, launch=launch, jobs=args.jobs, progress=args.progress,
+                       max_bisections=MAX_BISECTIONS if args.max_bisections is None else args.max_bisections)
     print(f"h_stop written to {Path(args.data) / 'processed' / hstop_directory(launch)}")
 
 
@@ -376,6 +378,9 @@ def build_parser():
     hstop.add_argument("--jobs", type=int, default=1)
     hstop.add_argument("--data", default="data", metavar="DIR")
     hstop.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None)
+    hstop.add_argument("--max-bisections", type=int, metavar="N",
+                       help="midpoints tried at most per angle, each halving the bracket (default: "
+                            "analysis.hstop.MAX_BISECTIONS, 5, which the 2 d resolution stops at 4)")
     hstop.add_argument("--launch-angle", type=float, metavar="DEG",
                        help="stopping protocol: set each bed flowing at this angle first [deg]")
     hstop.add_argument("--launch-duration", type=float, metavar="S",

@@ -29,8 +29,8 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
                                         fit_slip_law, fit_table, letter_agreement, normalized_residuals,
                                         partition_runs, reduced_chi_square, slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
-                                          MAX_BISECTIONS, RESOLUTION, VERDICT_WINDOW, far_above_length, fit_hstop,
-                                          fit_hstop_asymptote, read_hstop)
+                                          MAX_BISECTIONS, OBSERVATION_AFTER_LAUNCH, RESOLUTION, VERDICT_WINDOW,
+                                          far_above_length, fit_hstop, fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -260,7 +260,15 @@ def _hstop_variables():
            "hstop_density": number(base.particles.density), "hstop_length": number(base.chute.length),
            "hstop_observe": number(base.run.duration), "hstop_window": number(VERDICT_WINDOW),
            "hstop_n_angles": str(len(points)), "hstop_n_runs": str(sum(len(p.trials) for p in points)),
-           "hstop_n_bracketed": str(sum(p.bracketed for p in points))}
+           "hstop_n_bracketed": str(sum(p.bracketed for p in points)),
+           "hstop_launch_angle": number(LAUNCH[0]), "hstop_launch_duration": number(LAUNCH[1]),
+           "hstop_observe_after_launch": number(OBSERVATION_AFTER_LAUNCH)}
+    start = {p.angle_deg: p for p in points}
+    from_flow = read_hstop(paths.HSTOP_FROM_FLOW)
+    out["hstop_from_flow"] = "; ".join(
+        f"h_stop({number(p.angle_deg)}°) {_bracket(p)} from a flowing bed"
+        + (f", {_bracket(start[p.angle_deg])} from rest" if p.angle_deg in start else "") for p in from_flow
+    ) or "not measured yet (`make hstop-from-flow`)"
     bracketed = [p for p in points if p.bracketed]
     out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
     if len(bracketed) >= MIN_FIT_POINTS:
@@ -501,7 +509,7 @@ def fig1_markdown(has_hstop, v):
 def _bracket(point):
     """An h_stop bracket as the book prints it."""
     if point.bracketed:
-        return f"[{number(point.low)}, {number(point.high)}] d"
+        return f"∈ [{number(point.low)}, {number(point.high)}] d"
     return f"> {number(point.low)} d" if math.isinf(point.high) else f"< {number(point.high)} d"
 
 
@@ -514,7 +522,8 @@ def from_flow_markdown():
     angle, duration = LAUNCH
     start = {p.angle_deg: p for p in read_hstop(paths.HSTOP)}
     lines = [f"\n**From a flowing bed.** Each bed was first set flowing at {number(angle)}° for {number(duration)} s, "
-             "then observed on its chute as in the start protocol (`make hstop-from-flow`).\n",
+             f"then observed on its chute for {number(OBSERVATION_AFTER_LAUNCH)} s with the start protocol's verdict "
+             "(`make hstop-from-flow`).\n",
              "| θ [deg] | h_stop, tilted from rest | h_stop, from a flowing bed |", "|---|---|---|"]
     lines += [f"| {number(p.angle_deg)} | {_bracket(start[p.angle_deg]) if p.angle_deg in start else NOT_AVAILABLE} | "
               f"{_bracket(p)} |" for p in points]

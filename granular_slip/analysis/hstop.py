@@ -47,8 +47,8 @@ stops. With a launch (``launch=(angle, duration)``, ``granular-slip hstop
 --launch-angle``) every trial is set flowing first: the deposit is tilted to
 the launch angle, steeper than theta, and after the launch duration the chute
 goes to theta (``chute.launch_angle_deg``, :mod:`granular_slip.chute_run`);
-the observation (``run.duration`` of the base, 2 s) and its verdict follow the
-launch. A trial records the bed's <v_x> over the launch's last
+the observation (:data:`OBSERVATION_AFTER_LAUNCH`, 6 s) and its verdict
+follow the launch. A trial records the bed's <v_x> over the launch's last
 :data:`LAUNCH_SAMPLE` (``launch_velocity``): a bed that was not flowing then
 (below ``FLOW_VELOCITY sqrt(g d)``) did not start on the launch, and its "stopped"
 says nothing about stopping. A bed that outruns the time step during the launch
@@ -101,6 +101,12 @@ LAUNCH_SAMPLE = 0.1
 #: beds of 11 d and more start from rest (data/processed/hstop/), so that the beds near theta1,
 #: whose h_stop from rest lies above 16 d, are flowing when the chute is lowered.
 LAUNCH = (30.0, 1.0)
+#: Observation after a launch [s]. A launched bed near its threshold first slows from the launch's
+#: flow: after 2 s at 27 deg a bed of 18 d launched at 0.34 m/s was still slowing (0.21 -> 0.155 m/s
+#: over the last second, read as stopped) but levelling off, and one of 32 d at 26 deg slowed from
+#: 0.53 to 0.29 m/s in 2 s and to 0.24 m/s 3.3 s after its launch. Observed 6 s, the verdict's last
+#: second is that of a bed at rest or settled into its slower flow.
+OBSERVATION_AFTER_LAUNCH = 6.0
 #: Probability of the intervals of the h_stop fit.
 CONFIDENCE = 0.95
 #: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
@@ -306,7 +312,7 @@ def make_hstop_config(angle_deg, height_over_d, base_config=None, launch=None):
         Everything else; default :data:`HSTOP_BASE`.
     launch : (float, float), optional
         Launch angle [degrees] and duration [s] of the stopping protocol; the flow then lasts the
-        launch and the base's ``run.duration`` of observation.
+        launch and :data:`OBSERVATION_AFTER_LAUNCH`.
 
     Returns
     -------
@@ -318,7 +324,7 @@ def make_hstop_config(angle_deg, height_over_d, base_config=None, launch=None):
         return replace(base, chute=chute)
     angle, duration = map(float, launch)
     return replace(base, chute=replace(chute, launch_angle_deg=angle, launch_duration=duration),
-                   run=replace(base.run, duration=base.run.duration + duration))
+                   run=replace(base.run, duration=duration + OBSERVATION_AFTER_LAUNCH))
 
 
 def _base(base_config):
@@ -430,7 +436,9 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
         In the order of ``angles_deg``.
     """
     root = Path(root)
-    if launch is not None:  # checked before any run starts
+    Bisection(float(angles_deg[0]), low=low, high=high, resolution=resolution,
+              max_bisections=max_bisections)  # the protocol and the launch are checked before any run starts
+    if launch is not None:
         make_hstop_config(float(angles_deg[0]), high, base_config, launch)
     run_dir, out_dir = root / "runs" / "hstop", root / "processed" / hstop_directory(launch)
     for directory in (run_dir, out_dir):

@@ -106,6 +106,7 @@ def test_version(capsys):
     (["--launch-angle", "30", "--launch-duration", "0"], ("chute.launch_duration = 0.0", "> 0")),
     (["--launch-angle", "30", "--launch-duration", "1e-6"], ("chute.launch_duration = 1e-06", ">= the time step")),
     (["--launch-duration", "1"], ("--launch-duration needs --launch-angle",)),
+    (["--max-bisections", "-1"], ("max_bisections must be an integer >= 0, got -1",)),
 ])
 def test_a_bad_launch_of_hstop_is_rejected_before_any_run(capsys, tmp_path, options, fragments):
     # (the observation is added to the launch, so the window always follows it)

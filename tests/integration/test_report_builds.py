@@ -119,7 +119,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} "
             f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
     from granular_slip.analysis.hstop import read_hstop
+    assert variables["hstop_from_flow"] in pages["results"]
     for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
+        assert f"h_stop({generate_variables.number(point.angle_deg)}°)" in variables["hstop_from_flow"]
         for t in point.trials:
             n = generate_variables.number
             assert (f"{n(t.angle_deg)} {n(t.height)} {n(t.launch_velocity)} {n(t.mean_velocity)} "

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import hstop as module_under_test
-from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, VERDICT_WINDOW, Bisection, Trial, fit_hstop,
-                                          fit_hstop_asymptote, flow_verdict, hstop_directory,
+from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
+                                          Bisection, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
+                                          hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
                                           write_hstop)
 from granular_slip.campaign import run_name
@@ -97,7 +98,7 @@ def test_make_hstop_config_has_the_letters_parameters():
 def test_a_launched_trial_observes_as_long_after_its_launch():
     plain, launched = make_hstop_config(27.0, 12.5), make_hstop_config(27.0, 12.5, launch=(30.0, 1.0))
     assert (launched.chute.launch_angle_deg, launched.chute.launch_duration) == (30.0, 1.0)
-    assert launched.run.duration == plain.run.duration + 1.0
+    assert launched.run.duration == 1.0 + OBSERVATION_AFTER_LAUNCH > plain.run.duration
     assert launched.run.averaging_window == plain.run.averaging_window
     # its own run file and output directory, beside the start protocol's
     assert run_name(launched) == run_name(plain) + "_launch30deg1s"
