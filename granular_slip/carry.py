@@ -36,8 +36,9 @@ def pack(run_dir, carry_dir):
     ----------
     run_dir, carry_dir : path
         E.g. ``data/runs/paper`` and ``data/carry/paper``. A run is unfinished when it has a
-        checkpoint (``NAME.h5.checkpoint``). Copies of runs that are no longer unfinished are
-        removed from ``carry_dir``.
+        checkpoint (``NAME.h5.checkpoint``). The copy of a run that has finished in ``run_dir``
+        (its end state or complete run file is there) is removed from ``carry_dir``; a copy of a
+        run that ``run_dir`` knows nothing of (not unpacked yet) is kept.
 
     Returns
     -------
@@ -51,7 +52,8 @@ def pack(run_dir, carry_dir):
         packed[name] = _pack_one(saved, run_dir / f"{name}.h5", carry_dir)
     for stale in carry_dir.glob(f"*{SUFFIX}"):
         name = stale.name[: -len(SUFFIX)]
-        if name not in packed:
+        finished = end_state_path(run_dir / f"{name}.h5").exists() or _complete(run_dir / f"{name}.h5")
+        if name not in packed and finished:
             stale.unlink()
             (carry_dir / f"{name}.h5").unlink(missing_ok=True)
     return packed
@@ -59,7 +61,7 @@ def pack(run_dir, carry_dir):
 
 def _pack_one(saved, run_path, carry_dir):
     """Pack the run at ``run_path`` from its checkpoint ``saved``; returns (kept, dropped)."""
-    state = load_checkpoint(saved)  # before the run file: a later checkpoint only appends frames to it
+    state = load_checkpoint(saved)  # before the run file, which a later checkpoint only lengthens
     n_frames = int(state["n_frames"])
     carry_dir.mkdir(parents=True, exist_ok=True)
     target = carry_dir / run_path.name
@@ -75,7 +77,7 @@ def _pack_one(saved, run_path, carry_dir):
     write_run(target, config_toml=run.config_toml, run_id=run.run_id,
               provenance={**run.provenance, "carried_frames_dropped": dropped},
               frames=[frames[k] for k in kept],
-              series={name: (values, run.units[f"series/{name}"]) for name, values in run.series.items()},
+              series={name: (state[f"series_{name}"], run.units[f"series/{name}"]) for name in run.series},
               contact_stress=[stress[k] for k in kept])
     save_checkpoint(checkpoint_path(target), {**state, "n_frames": len(kept), "frames_dropped": dropped})
     return len(kept), dropped

@@ -88,6 +88,8 @@ def test_unpack_leaves_a_run_under_way_alone_and_pack_forgets_finished_runs(stra
     assert main(["carry", "unpack", "paper", "--data", str(tmp_path)]) == 0
     assert f"{NAME}: left out: this checkout has its own state of it" in capsys.readouterr().out
     assert checkpoint_path(here / f"{NAME}.h5").read_bytes() == saved
+    # a checkout that has not unpacked it yet keeps the copy when it packs its own runs
+    assert pack(tmp_path / "elsewhere", carried) == {} and (carried / f"{NAME}.h5.checkpoint").exists()
     # the run finishes here: packing again removes its copy
     assert main(["run", str(config_file), "-o", str(here / f"{NAME}.h5"), "--resume", "--no-progress"]) == 0
     assert pack(here, carried) == {}
