@@ -104,8 +104,8 @@ LAUNCH = (30.0, 1.0)
 #: Observation after a launch [s]. A launched bed near its threshold first slows from the launch's
 #: flow: after 2 s at 27 deg a bed of 18 d launched at 0.34 m/s was still slowing (0.21 -> 0.155 m/s
 #: over the last second, read as stopped) but levelling off, and one of 32 d at 26 deg slowed from
-#: 0.53 to 0.29 m/s in 2 s and to 0.24 m/s 3.3 s after its launch. Observed 6 s, the verdict's last
-#: second is that of a bed at rest or settled into its slower flow.
+#: 0.53 to 0.29 m/s in 2 s. Observed 6 s, the 18 d bed came to rest 5.5 s after its launch, after
+#: two seconds at 0.12-0.15 m/s; the 26 deg bed was still slowing at 0.15 m/s (data/README.md).
 OBSERVATION_AFTER_LAUNCH = 6.0
 #: Probability of the intervals of the h_stop fit.
 CONFIDENCE = 0.95
