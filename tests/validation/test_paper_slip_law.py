@@ -3,8 +3,8 @@
 ``data/processed/paper/slip_law.json`` is the published fit, written by ``make campaign``
 (``granular-slip fit --preset paper -o data/processed/paper/slip_law.json``) and quoted by the
 report. Refitting the committed runs must give it back: the bootstrap is seeded, so points and
-intervals are reproduced to rounding (rel 1e-9); a shape with fewer than 3 steady, flowing runs
-has no fit, and then the published file must say so too.
+intervals are reproduced to the least-squares solver's tolerance (REFIT_TOLERANCE); a shape with
+fewer than 3 steady, flowing runs has no fit, and then the published file must say so too.
 
 The letter's law counts as reproduced when A is within 15 % and B within 0.05 of its values (the
 issue's aim, ``LETTER_TOLERANCE_A``, ``LETTER_TOLERANCE_B``). Where it is not, the disagreement
@@ -21,6 +21,11 @@ from granular_slip.analysis.fit import LETTER_SLIP_LAWS, fit_table, letter_agree
 ROOT = Path(__file__).resolve().parents[2]
 PUBLISHED = ROOT / "data" / "processed" / "paper" / "slip_law.json"
 SHAPES = ("elongated", "regular")
+#: Relative agreement of a refit with the published fit. scipy's curve_fit stops at a relative step
+#: of 1.5e-8 (its xtol), so another numpy or scipy reaches a slightly different point: numpy 2.4.6
+#: and scipy 1.17.1 (tenth session) refit A, B and their intervals 2e-9 from the published values,
+#: whose earlier rel 1e-9 they failed. One run more or less moves A by more than 1e-3.
+REFIT_TOLERANCE = 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +46,7 @@ def test_refit_gives_the_published_law(refit, published, shape):
         assert entry["A"] is None and mine["n_points"] < 3
         return
     for key in ("A", "B", "A_ci", "B_ci", "reduced_chi2"):
-        assert (entry[key] is None) if mine[key] is None else entry[key] == pytest.approx(mine[key], rel=1e-9), key
+        assert (entry[key] is None) if mine[key] is None else entry[key] == pytest.approx(mine[key], rel=REFIT_TOLERANCE), key
 
 
 @pytest.mark.parametrize("shape", SHAPES)
