@@ -55,7 +55,7 @@ hstop: $(BUILT)
 
 # the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed 6 s on its chute
 hstop-from-flow: $(BUILT)
-	$(VENV)/bin/granular-slip hstop 27 26 28 --launch-angle 30 --launch-duration 1 --jobs 2
+	$(VENV)/bin/granular-slip hstop 27 26 28 --launch-angle 30 --jobs 2
 
 clean:
 	rm -rf build $(VENV)

@@ -7,6 +7,8 @@ The campaign preset is chosen by the environment variable
 import os
 from pathlib import Path
 
+from granular_slip.analysis.hstop import LAUNCH, hstop_directory
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
 PROCESSED = DATA / "processed"
@@ -16,7 +18,7 @@ MATPLOTLIBRC = FIGURES / "matplotlibrc"
 HSTOP = PROCESSED / "hstop"
 HSTOP_CSV = HSTOP / "hstop.csv"
 #: h_stop of the stopping protocol (beds set flowing first), written by ``make hstop-from-flow``.
-HSTOP_FROM_FLOW = PROCESSED / "hstop_launch30deg1s"
+HSTOP_FROM_FLOW = PROCESSED / hstop_directory(LAUNCH)
 PAPER = ROOT / "paper"
 GENERATED = PAPER / "_generated"
 VARIABLES_JSON = GENERATED / "variables.json"

@@ -185,11 +185,17 @@ def _merge(base, change):
     return merged
 
 
+def launch_tag(angle_deg, duration):
+    """The name of a launch (``chute.launch_angle_deg``, ``chute.launch_duration``) in file and
+    directory names: ``launch<angle>deg<duration>s``."""
+    return f"launch{float(angle_deg):g}deg{float(duration):g}s"
+
+
 def run_name(config):
     """A readable file name of a configuration."""
     p, c = config.particles, config.chute
     seed = f"_seed{config.run.seed}" if config.run.seed else ""
-    launch = f"_launch{c.launch_angle_deg:g}deg{c.launch_duration:g}s" if c.launched else ""
+    launch = f"_{launch_tag(c.launch_angle_deg, c.launch_duration)}" if c.launched else ""
     return (f"{p.shape}_ef{p.elliptic_factor:g}_mupw{config.base.friction:g}_th{c.angle_deg:g}_H{c.height:g}"
             f"_g{c.gravity:g}_rho{p.density:g}{launch}{seed}")
 

@@ -77,7 +77,7 @@ from scipy.stats import t as student_t
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT
-from granular_slip.campaign import run_name
+from granular_slip.campaign import launch_tag, run_name
 from granular_slip.chute_run import ChuteRun, complete_run
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
@@ -404,7 +404,7 @@ def _measure_angle(angle_deg, base_toml, run_dir, launch, protocol):
 def hstop_directory(launch=None):
     """The name of the processed directory of a protocol: ``hstop``, or with a launch
     ``hstop_launch<angle>deg<duration>s``."""
-    return "hstop" if launch is None else "hstop_launch{:g}deg{:g}s".format(*map(float, launch))
+    return "hstop" if launch is None else f"hstop_{launch_tag(*launch)}"
 
 
 def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=1, progress=None, low=LOW,

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from _chute_configs import write_config
 from _interrupt import die_when
+from _run_equality import assert_same_results
 
 from granular_slip.carry import pack, unpack
 from granular_slip.chute_run import ChuteRun, checkpoint_path, window_indices
@@ -21,10 +22,6 @@ CARRIED = {
             "checkpoint_interval": 233},
 }
 NAME = "run"
-
-
-class Crash(Exception):
-    """Stands for the checkout going away mid-run."""
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +41,7 @@ def test_a_packed_run_resumed_elsewhere_ends_with_the_same_results(straight, tmp
     assert (stop < tilt_step) == (phase == "settle")
     here, carried, there = tmp_path / "here", tmp_path / "carry", tmp_path / "there"
     here.mkdir()
-    die_when(ChuteRun(load_config(config_file), here / f"{NAME}.h5"), lambda run: run.sim.step_count >= stop, Crash)
+    die_when(ChuteRun(load_config(config_file), here / f"{NAME}.h5"), lambda run: run.sim.step_count >= stop)
 
     packed = pack(here, carried)
     kept, dropped = packed[NAME]
@@ -59,13 +56,7 @@ def test_a_packed_run_resumed_elsewhere_ends_with_the_same_results(straight, tmp
     assert main(["run", str(config_file), "-o", str(there / f"{NAME}.h5"), "--resume", "--no-progress"]) == 0
 
     resumed = load_run(there / f"{NAME}.h5")
-    for name, values in reference.series.items():
-        assert np.array_equal(resumed.series[name], values), name
-    for name, value in reference.profiles.items():
-        assert np.array_equal(resumed.profiles[name], value, equal_nan=True), name
-    for name, value in reference.wall.items():
-        assert np.array_equal(resumed.wall[name], value, equal_nan=True), name
-    assert resumed.provenance["steps"] == reference.provenance["steps"]
+    assert_same_results(resumed, reference)
     # the same frames, bit for bit, except the snapshots left behind
     times = {frame.time: frame for frame in reference.frames}
     assert len(resumed.frames) == len(reference.frames) - dropped
@@ -81,7 +72,7 @@ def test_unpack_leaves_a_run_under_way_alone_and_pack_forgets_finished_runs(stra
     config_file, reference = straight
     here, carried = tmp_path / "runs" / "paper", tmp_path / "carry" / "paper"  # as the command lays them out
     here.mkdir(parents=True)
-    die_when(ChuteRun(load_config(config_file), here / f"{NAME}.h5"), lambda run: run.sim.step_count >= 270, Crash)
+    die_when(ChuteRun(load_config(config_file), here / f"{NAME}.h5"), lambda run: run.sim.step_count >= 270)
     assert main(["carry", "pack", "paper", "--data", str(tmp_path)]) == 0
     assert f"{NAME}: packed into {carried} (0 frames kept, 0 snapshots dropped)" in capsys.readouterr().out
     saved = checkpoint_path(here / f"{NAME}.h5").read_bytes()

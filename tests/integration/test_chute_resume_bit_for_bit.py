@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from _chute_configs import write_config
 from _interrupt import die_when
+from _run_equality import assert_same_results
 
 from granular_slip.chute_run import (ChuteRun, checkpoint_path, end_state_path, window_covered,
                                      summarize_run_file, window_summaries)
@@ -145,18 +146,6 @@ def longer(config_file):
     reference = config_file.parent / "longer_straight.h5"
     assert main(["run", str(path), "-o", str(reference), "--no-progress"]) == 0
     return path, load_run(reference)
-
-
-def assert_same_results(extended, reference):
-    """Same series, profiles, wall values and step count (the lengthened file keeps, besides, the
-    frames of the shorter run's window)."""
-    for name, values in reference.series.items():
-        assert np.array_equal(extended.series[name], values), name
-    for name, value in reference.profiles.items():
-        assert np.array_equal(extended.profiles[name], value, equal_nan=True), name
-    for name, value in reference.wall.items():
-        assert np.array_equal(extended.wall[name], value, equal_nan=True), name
-    assert extended.provenance["steps"] == reference.provenance["steps"]
 
 
 def test_a_crashed_run_resumed_longer_ends_like_the_longer_run(config_file, straight, longer, tmp_path):
