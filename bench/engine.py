@@ -5,7 +5,9 @@ LMGC90's 'Quad' norm. For each N the bed is deposited, tilted and let flow for a
 warm-up (cached in bench/.cache as a checkpoint), then the same flowing state is
 stepped with each solver variant. Reports steps/s, contacts, Gauss-Seidel
 sweeps per step, converged fraction, contact updates per second in the sweep,
-detection time per body and traced peak memory per body; and beside it the
+detection time per body (with the relative-motion field it is computed from) and
+traced peak memory per body (from a replay of the same steps: tracing is kept out of
+the times); and beside it the
 plain C sweep of ../shared/bench/nsgs_sweep_limit.c on a network of the same
 size, run in the same process tree, for the ratio.
 
@@ -127,14 +129,19 @@ def prepared_flow(config, warmup, path):
 
 
 def measure(config, checkpoint, settings, n_steps):
+    """Times of ``n_steps`` steps of ``settings`` from ``checkpoint``, then the traced memory of the
+    same steps replayed from it (tracing slows every allocation, so it is kept out of the times)."""
     sim = chute_simulation(config, solver=settings)
     sim.restore(checkpoint)
     sim.timings = {"detection": 0.0, "solver": 0.0}
-    tracemalloc.start()
-    before = tracemalloc.get_traced_memory()[0]
     tic = time.perf_counter()
     stats = sim.run(n_steps)
     wall = time.perf_counter() - tic
+    replay = chute_simulation(config, solver=settings)
+    replay.restore(checkpoint)
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    replay.run(n_steps)
     peak = tracemalloc.get_traced_memory()[1] - before
     tracemalloc.stop()
     updates = float(np.sum(stats.updates))

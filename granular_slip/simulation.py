@@ -116,7 +116,9 @@ class Simulation:
         Height of the layers whose mean velocity is the flow the runaway guard measures
         against: the largest bounding diameter [m].
     timings : dict
-        Cumulative wall seconds spent in 'detection' and 'solver'.
+        Cumulative wall seconds spent in 'detection' (with the relative-motion field of the
+        step's initial state, which the alert and the broad-phase cells are computed from)
+        and 'solver'.
     """
 
     def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5):
@@ -243,8 +245,8 @@ class Simulation:
         """Advance one time step; returns the solver's SolveReport."""
         n = self.n_bodies
         begin = self._state.copy()
-        motion = self._check_state(begin[:n], self.step_count + 1)
         tic = time.perf_counter()
+        motion = self._check_state(begin[:n], self.step_count + 1)
         # a pair at rest may be struck within the step by the fastest grain: no alert below
         # the horizon times the largest relative speed
         horizon = ALERT_HORIZON_STEPS * self.dt
@@ -280,12 +282,12 @@ class Simulation:
         the flow around it, or shears the flow by as much across one grain; returns the
         :class:`~granular_slip.contact.relative_motion.RelativeMotion` of ``velocities``."""
         limit = self.max_displacement * float(np.min(self.scene.diameters))
-        bad = ~np.all(np.isfinite(velocities), axis=1)
-        if np.any(bad):
+        if not np.isfinite(velocities).all():
+            bad = ~np.all(np.isfinite(velocities), axis=1)
             self._stop(SimulationError, "non-finite state", step, f" for bodies {_listed(np.flatnonzero(bad))}: became NaN")
         motion = relative_motion(self.positions, velocities, self.detector.radii, layer=self.flow_layer)
-        bad = self.dt * motion.speeds > limit
-        if np.any(bad):
+        if np.max(motion.speeds) * self.dt > limit:
+            bad = self.dt * motion.speeds > limit
             ids = np.flatnonzero(bad)
             self._stop(RunawayVelocity, "runaway velocity", step,
                        f" for bodies {_listed(ids[np.argsort(-motion.speeds[ids], kind='stable')])}: moved more than "

@@ -33,6 +33,8 @@ def cell_pairs(
     cdef int64_t nx, ny, cx, cy, ox, oy, gx, gy, dx, dy
     cdef float64_t xmin, ymin, xmax, ymax, width_x, shift, ddx, ddy, reach, alert, dvx, dvy
     cdef bint periodic = periodic_length > 0
+    # the contract on cell_size, with room for its rounding
+    cdef float64_t beyond = 1.0000001 * cell_size * cell_size
     cdef int64_t stencil_x[5]
     cdef int64_t stencil_y[5]
     stencil_x[:] = [0, 1, -1, 0, 1]
@@ -106,6 +108,9 @@ def cell_pairs(
                             continue
                         ddx = positions[j, 0] + shift - positions[i, 0]
                         ddy = positions[j, 1] - positions[i, 1]
+                        # no kept pair is farther apart than a cell: skip the closing speed
+                        if ddx * ddx + ddy * ddy > beyond:
+                            continue
                         dvx = velocities[j, 0] - velocities[i, 0]
                         dvy = velocities[j, 1] - velocities[i, 1]
                         alert = max(margin, horizon * (sqrt(dvx * dvx + dvy * dvy)

@@ -35,32 +35,72 @@ def transform(
                 world_normals[k, 1] = s * x + c * y
 
 
+cdef inline float64_t _edge_separation(
+    const float64_t[:, ::1] vertices, const float64_t[:, ::1] normals, Py_ssize_t e,
+    Py_ssize_t b0, Py_ssize_t b1, float64_t shift_a, float64_t shift_b,
+) noexcept nogil:
+    """Smallest signed distance of B's vertices to the line of A's edge e."""
+    cdef Py_ssize_t k
+    cdef float64_t sep = INFINITY, d
+    cdef float64_t nx = normals[e, 0], ny = normals[e, 1]
+    cdef float64_t px = vertices[e, 0] + shift_a, py = vertices[e, 1]
+    for k in range(b0, b1):
+        d = (vertices[k, 0] + shift_b - px) * nx + (vertices[k, 1] - py) * ny
+        if d < sep:
+            sep = d
+    return sep
+
+
 cdef inline float64_t _max_separation(
     const float64_t[:, ::1] vertices, const float64_t[:, ::1] normals,
     Py_ssize_t a0, Py_ssize_t a1, Py_ssize_t b0, Py_ssize_t b1,
-    float64_t shift_a, float64_t shift_b, float64_t stop_above, Py_ssize_t* best_edge,
+    float64_t shift_a, float64_t shift_b, float64_t centre_x, float64_t centre_y,
+    float64_t stop_above, Py_ssize_t* best_edge,
 ) noexcept nogil:
     """Largest over the edges of polygon A of the smallest signed distance of B's
-    vertices to that edge's line. Returns early once it exceeds ``stop_above``."""
-    cdef Py_ssize_t e, k
-    cdef float64_t best = -INFINITY, sep, d, px, py, nx, ny
-    best_edge[0] = a0
+    vertices to that edge's line (the first such edge of A on a tie).
+    Returns early once it exceeds ``stop_above``.
+
+    B's centre (centre_x, centre_y), already shifted, is a convex combination of its
+    vertices, so its distance to an edge's line bounds that edge's separation from
+    above: the edge of largest bound is measured first, and an edge whose bound is
+    below the best separation so far is not measured at all.
+    """
+    cdef Py_ssize_t e, first = a0
+    cdef float64_t best, sep, top = -INFINITY
+    cdef float64_t bound[MAX_VERTICES]
     for e in range(a0, a1):
-        nx = normals[e, 0]
-        ny = normals[e, 1]
-        px = vertices[e, 0] + shift_a
-        py = vertices[e, 1]
-        sep = INFINITY
-        for k in range(b0, b1):
-            d = (vertices[k, 0] + shift_b - px) * nx + (vertices[k, 1] - py) * ny
-            if d < sep:
-                sep = d
-        if sep > best:
+        bound[e - a0] = ((centre_x - vertices[e, 0] - shift_a) * normals[e, 0]
+                         + (centre_y - vertices[e, 1]) * normals[e, 1])
+        if bound[e - a0] > top:
+            top = bound[e - a0]
+            first = e
+    best = _edge_separation(vertices, normals, first, b0, b1, shift_a, shift_b)
+    best_edge[0] = first
+    if best > stop_above:
+        return best
+    for e in range(a0, a1):
+        if e == first or bound[e - a0] < best:
+            continue
+        sep = _edge_separation(vertices, normals, e, b0, b1, shift_a, shift_b)
+        if sep > best or (sep == best and e < best_edge[0]):
             best = sep
             best_edge[0] = e
             if best > stop_above:
                 return best
     return best
+
+
+cdef inline void _vertex_mean(const float64_t[:, ::1] vertices, Py_ssize_t b0, Py_ssize_t b1,
+                              float64_t* mean) noexcept nogil:
+    cdef Py_ssize_t k
+    mean[0] = 0.0
+    mean[1] = 0.0
+    for k in range(b0, b1):
+        mean[0] += vertices[k, 0]
+        mean[1] += vertices[k, 1]
+    mean[0] /= b1 - b0
+    mean[1] /= b1 - b0
 
 
 def pair_separation(
@@ -74,10 +114,14 @@ def pair_separation(
     (the minimum translation distance, exact for convex polygons)."""
     cdef Py_ssize_t ea, eb
     cdef float64_t sa, sb
+    cdef float64_t mean_i[2]
+    cdef float64_t mean_j[2]
+    _vertex_mean(world_vertices, offsets[i], offsets[i + 1], mean_i)
+    _vertex_mean(world_vertices, offsets[j], offsets[j + 1], mean_j)
     sa = _max_separation(world_vertices, world_normals, offsets[i], offsets[i + 1],
-                         offsets[j], offsets[j + 1], 0.0, shift, INFINITY, &ea)
+                         offsets[j], offsets[j + 1], 0.0, shift, mean_j[0] + shift, mean_j[1], INFINITY, &ea)
     sb = _max_separation(world_vertices, world_normals, offsets[j], offsets[j + 1],
-                         offsets[i], offsets[i + 1], shift, 0.0, INFINITY, &eb)
+                         offsets[i], offsets[i + 1], shift, 0.0, mean_i[0], mean_i[1], INFINITY, &eb)
     return max(sa, sb)
 
 
@@ -85,7 +129,7 @@ def polygon_contacts(
     const float64_t[:, ::1] world_vertices,  # IN (n_vertices, 2) [m]
     const float64_t[:, ::1] world_normals,   # IN (n_vertices, 2)
     const int64_t[::1] offsets,              # IN (n_bodies + 1,)
-    const float64_t[:, ::1] positions,       # IN (n_bodies, 2) [m]
+    const float64_t[:, ::1] positions,       # IN (n_bodies, 2) centres, each inside its polygon [m]
     const int64_t[:, ::1] pairs,             # IN (n_pairs, 2)
     const float64_t[::1] shifts,             # IN (n_pairs,) x shift of body j [m]
     Py_ssize_t n_pairs,
@@ -129,11 +173,13 @@ def polygon_contacts(
             shift = shifts[p]
             alert = alerts[p]
             s_a = _max_separation(world_vertices, world_normals, offsets[i], offsets[i + 1],
-                                  offsets[j], offsets[j + 1], 0.0, shift, alert, &e_a)
+                                  offsets[j], offsets[j + 1], 0.0, shift,
+                                  positions[j, 0] + shift, positions[j, 1], alert, &e_a)
             if s_a > alert:
                 continue
             s_b = _max_separation(world_vertices, world_normals, offsets[j], offsets[j + 1],
-                                  offsets[i], offsets[i + 1], shift, 0.0, alert, &e_b)
+                                  offsets[i], offsets[i + 1], shift, 0.0,
+                                  positions[i, 0], positions[i, 1], alert, &e_b)
             if s_b > alert:
                 continue
             if s_b > s_a + flip_tolerance:

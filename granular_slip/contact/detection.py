@@ -84,6 +84,7 @@ class ContactDetector:
         owner = np.repeat(np.arange(self.n_bodies), np.diff(self.offsets))
         self.radii = np.zeros(self.n_bodies)
         np.maximum.at(self.radii, owner, np.linalg.norm(self.local_vertices, axis=1))
+        self._largest_radius = float(np.max(self.radii)) if self.n_bodies else 0.0
         self.wall_points = np.ascontiguousarray(wall_points, dtype=np.float64).reshape(-1, 2)
         self.wall_normals = np.ascontiguousarray(wall_normals, dtype=np.float64).reshape(-1, 2)
         self.periodic_length = periodic_length
@@ -132,7 +133,7 @@ class ContactDetector:
         :func:`~granular_slip.contact.relative_motion.relative_motion` of ``velocities`` in layers
         2 r high, if the caller has it (computed here otherwise).
         """
-        reach = 2.0 * float(np.max(self.radii))
+        reach = 2.0 * self._largest_radius
         if horizon == 0.0:
             return reach + alert
         if motion is None:
@@ -187,7 +188,7 @@ class ContactDetector:
         buffers = (self._bodies, self._keys, self._points, self._normals, self._gaps, self._arms)
         count = 0
         if n_pairs:
-            scale = float(np.max(self.radii))
+            scale = self._largest_radius
             count = _narrow.polygon_contacts(
                 self.world_vertices, self.world_normals, self.offsets, positions,
                 self._pairs, self._shifts, n_pairs, self._alerts, 1e-9 * scale, MERGE_DISTANCE * scale, *buffers)

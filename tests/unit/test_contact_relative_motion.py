@@ -1,8 +1,10 @@
 """The layered flow field of relative_motion: exact on a linear shear, blind to a
-uniform velocity, and a true bound on every pair's closing speed."""
+uniform velocity, a true bound on every pair's closing speed, and the compiled
+kernel equal to its NumPy oracle."""
 import numpy as np
 import pytest
 
+from granular_slip.contact import reference
 from granular_slip.contact.relative_motion import relative_motion
 
 D = 1e-3
@@ -72,3 +74,38 @@ def test_a_row_split_by_a_layer_boundary_is_one_node():
     motion = relative_motion(positions, velocities, np.full(16, 0.5 * D), layer=1.5 * D)
     assert motion.shear == 0.0  # one node at 3 D moving at the row's mean, 0
     np.testing.assert_allclose(motion.speeds[8:], 0.1, rtol=1e-9)
+
+
+def oracle_cases():
+    """Beds the kernel must agree on with the oracle: random, with an escaped grain (empty
+    layers between), in exact rows (bodies on layer boundaries, merged nodes), one body, two
+    at one height, a single lowest body (an outer node on a layer node)."""
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 3, 40, 600):
+        positions, radii = random_bed(rng, n)
+        yield positions, radii
+        escaped = positions.copy()
+        escaped[rng.integers(n)] += [0.0, 5.0]
+        yield escaped, radii
+        yield np.column_stack((positions[:, 0], np.round(positions[:, 1] / D) * D)), radii
+    yield np.array([[0.0, D], [2 * D, D]]), np.full(2, 0.5 * D)
+    positions, radii = random_bed(rng, 100)
+    positions[0, 1] = -2 * D
+    yield positions, radii
+
+
+@pytest.mark.parametrize("case", list(oracle_cases()), ids=lambda case: f"n{case[0].shape[0]}")
+def test_kernel_equals_the_numpy_oracle(case):
+    positions, radii = case
+    rng = np.random.default_rng(positions.shape[0])
+    n, y = positions.shape[0], positions[:, 1]
+    velocities = np.column_stack((2.0 + 4.0 * y / (20 * D) + rng.normal(0, 0.2, n), rng.normal(0, 0.2, n),
+                                  rng.normal(0, 300, n)))
+    for layer in (0.7 * D, 2 * D, 3.3 * D):
+        kernel = relative_motion(positions, velocities, radii, layer)
+        oracle = reference.relative_motion(positions, velocities, radii, layer)
+        # the same operations in the same order (they agree bit for bit today); the tolerance
+        # allows a summation order of NumPy's own to change: a few hundred terms, 1e-12 relative
+        scale = np.max(np.abs(velocities[:, :2]))
+        np.testing.assert_allclose(kernel.speeds, oracle.speeds, rtol=1e-12, atol=1e-12 * scale)
+        assert kernel.shear == pytest.approx(oracle.shear, rel=1e-12, abs=1e-12 * scale / D)
