@@ -23,23 +23,9 @@ def _merge_close_layers(rows, y, layer):
 
 def relative_motion(positions, velocities, radii, layer):
     """Speeds of the bodies relative to the layer-averaged flow, by NumPy: the oracle of
-    :func:`granular_slip.contact.relative_motion.relative_motion`.
-
-    Parameters
-    ----------
-    positions : ndarray of shape (n_bodies, 2)
-        Centres [m].
-    velocities : ndarray of shape (n_bodies, 3)
-        (v_x, v_y, omega) [m/s, m/s, rad/s].
-    radii : ndarray of shape (n_bodies,)
-        Bounding radii [m].
-    layer : float
-        Height of the layers the flow field averages over [m] > 0.
-
-    Returns
-    -------
-    RelativeMotion
-    """
+    :func:`granular_slip.contact.relative_motion.relative_motion`, with its parameters and
+    return value (np.unique, np.bincount and np.interp where the kernel walks the bodies
+    sorted by height)."""
     y = positions[:, 1]
     # only the filled layers: a grain far above the bed costs no empty ones
     _, rows = np.unique(np.floor((y - np.min(y)) / layer), return_inverse=True)
