@@ -413,8 +413,9 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
 
     Run files go to ``root/runs/hstop/``; after each angle, ``hstop.csv`` and
     ``trials.csv`` in ``root/processed/<hstop_directory(launch)>/`` are rewritten
-    (atomically) with every angle finished so far. Rerunning reuses complete run
-    files, so an interrupted campaign resumes.
+    (atomically) with every angle finished so far, and the rows of the other angles
+    already there (:func:`merge_points`). Rerunning reuses complete run files, so an
+    interrupted campaign resumes.
 
     Parameters
     ----------
@@ -445,6 +446,7 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
         directory.mkdir(parents=True, exist_ok=True)
     base = _base(base_config)
     protocol = {"low": low, "high": high, "resolution": resolution, "max_bisections": max_bisections}
+    previous = read_hstop(out_dir)
     done = {}
     show = sys.stderr.isatty() if progress is None else progress
     with ProcessPoolExecutor(max_workers=jobs) as pool, tqdm(total=len(angles_deg), disable=not show,
@@ -453,9 +455,30 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
                    for a in angles_deg}
         for future in as_completed(futures):
             done[futures[future]] = future.result()
-            write_hstop(out_dir, [done[a] for a in angles_deg if a in done])
+            write_hstop(out_dir, merge_points(previous, [done[a] for a in angles_deg if a in done]))
             bar.update(1)
     return [done[a] for a in angles_deg]
+
+
+def merge_points(previous, points):
+    """The h_stop points of a directory after a campaign at some angles.
+
+    Parameters
+    ----------
+    previous : sequence of HStopPoint
+        The points the directory held (:func:`read_hstop`).
+    points : sequence of HStopPoint
+        The points just measured.
+
+    Returns
+    -------
+    list of HStopPoint
+        ``previous`` in its order, each angle measured again replaced by its new point, then
+        the new angles in the order of ``points``: a campaign at one angle keeps the others.
+    """
+    new = {p.angle_deg: p for p in points}
+    kept = [new.pop(p.angle_deg, p) for p in previous]
+    return kept + [p for p in points if p.angle_deg in new]
 
 
 def write_hstop(directory, points):

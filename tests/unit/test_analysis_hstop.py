@@ -9,8 +9,8 @@ from granular_slip.analysis import hstop as module_under_test
 from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
                                           Bisection, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
                                           hstop_directory,
-                                          hstop_height, hstop_law, make_hstop_config, measure_hstop, read_hstop,
-                                          write_hstop)
+                                          hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
+                                          read_hstop, write_hstop)
 from granular_slip.campaign import run_name
 from granular_slip.config import RunConfig
 from granular_slip.simulation import RunawayVelocity, SimulationError
@@ -119,6 +119,17 @@ def test_csv_round_trip(tmp_path):
     lines = (tmp_path / "trials.csv").read_text().splitlines()
     (tmp_path / "trials.csv").write_text("\n".join(line.rsplit(",", 1)[0] for line in lines) + "\n")
     assert all(math.isnan(t.launch_velocity) for p in read_hstop(tmp_path) for t in p.trials)
+
+
+def test_a_campaign_at_some_angles_keeps_the_others():
+    first = measure_hstop([24.0, 28.0], FakeBed())
+    again = measure_hstop([28.0, 32.5], FakeBed(), max_bisections=1)
+    merged = merge_points(first, again)
+    assert [p.angle_deg for p in merged] == [24.0, 28.0, 32.5]
+    assert merged[0] is first[0]
+    assert merged[1] is again[0] and merged[2] is again[1]
+    assert merge_points([], again) == again
+    assert merge_points(first, []) == first
 
 
 def test_fit_recovers_law_from_exact_points():
