@@ -77,7 +77,7 @@ from scipy.stats import t as student_t
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT
-from granular_slip.campaign import launch_tag, run_name
+from granular_slip.campaign import exclusive, launch_tag, run_name
 from granular_slip.chute_run import ChuteRun, complete_run
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
@@ -413,8 +413,9 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
 
     Run files go to ``root/runs/hstop/``; after each angle, ``hstop.csv`` and
     ``trials.csv`` in ``root/processed/<hstop_directory(launch)>/`` are rewritten
-    (atomically) with every angle finished so far, and the rows of the other angles
-    already there (:func:`merge_points`). Rerunning reuses complete run files, so an
+    (atomically, under a lock in ``root/runs/hstop/``) with every angle finished so far,
+    and the rows of the other angles already there (:func:`merge_points`), so campaigns at
+    different angles may run side by side. Rerunning reuses complete run files, so an
     interrupted campaign resumes.
 
     Parameters
@@ -446,7 +447,6 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
         directory.mkdir(parents=True, exist_ok=True)
     base = _base(base_config)
     protocol = {"low": low, "high": high, "resolution": resolution, "max_bisections": max_bisections}
-    previous = read_hstop(out_dir)
     done = {}
     show = sys.stderr.isatty() if progress is None else progress
     with ProcessPoolExecutor(max_workers=jobs) as pool, tqdm(total=len(angles_deg), disable=not show,
@@ -455,7 +455,9 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
                    for a in angles_deg}
         for future in as_completed(futures):
             done[futures[future]] = future.result()
-            write_hstop(out_dir, merge_points(previous, [done[a] for a in angles_deg if a in done]))
+            # another campaign may write the same files: read, merge and write under its lock
+            with exclusive(run_dir / f"{out_dir.name}.csv.lock", wait=True):
+                write_hstop(out_dir, merge_points(read_hstop(out_dir), [done[a] for a in angles_deg if a in done]))
             bar.update(1)
     return [done[a] for a in angles_deg]
 

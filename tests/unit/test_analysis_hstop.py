@@ -7,10 +7,10 @@ import pytest
 
 from granular_slip.analysis import hstop as module_under_test
 from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
-                                          Bisection, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
+                                          Bisection, HStopPoint, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
                                           hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
-                                          read_hstop, write_hstop)
+                                          read_hstop, run_hstop_campaign, write_hstop)
 from granular_slip.campaign import run_name
 from granular_slip.config import RunConfig
 from granular_slip.simulation import RunawayVelocity, SimulationError
@@ -130,6 +130,24 @@ def test_a_campaign_at_some_angles_keeps_the_others():
     assert merged[1] is again[0] and merged[2] is again[1]
     assert merge_points([], again) == again
     assert merge_points(first, []) == first
+
+
+def measured_by_fake(angle_deg, base_toml, run_dir, launch, protocol):
+    """Stands in for _measure_angle in the campaign's worker processes (forked: they see the patch)."""
+    return HStopPoint(angle_deg, 10.0, 12.0, (Trial(angle_deg, 12.0, True, 0.3), Trial(angle_deg, 10.0, False, 0.0)))
+
+
+def test_the_campaign_writes_its_angles_beside_those_already_measured(monkeypatch, tmp_path):
+    out = tmp_path / "processed" / hstop_directory()
+    before = measure_hstop([24.0, 28.0], FakeBed())
+    out.mkdir(parents=True)
+    write_hstop(out, before)
+    monkeypatch.setattr(module_under_test, "_measure_angle", measured_by_fake)
+    run_hstop_campaign([30.0, 28.0], root=tmp_path, jobs=2, progress=False)
+    after = read_hstop(out)
+    assert [p.angle_deg for p in after] == [24.0, 28.0, 30.0]
+    assert (after[0].low, after[0].high, after[0].trials) == (before[0].low, before[0].high, before[0].trials)
+    assert [(p.low, p.high, len(p.trials)) for p in after[1:]] == [(10.0, 12.0, 2)] * 2
 
 
 def test_fit_recovers_law_from_exact_points():
