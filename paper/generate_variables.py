@@ -30,6 +30,7 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
                                         partition_runs, reduced_chi_square, slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
                                           MAX_BISECTIONS, OBSERVATION_AFTER_LAUNCH, RESOLUTION, VERDICT_WINDOW,
+                                          VERDICT_WINDOW_AFTER_LAUNCH,
                                           far_above_length, fit_hstop, fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
@@ -259,6 +260,7 @@ def _hstop_variables():
            "hstop_max_bisections": str(MAX_BISECTIONS), "hstop_mu_pw": number(base.base.friction),
            "hstop_density": number(base.particles.density), "hstop_length": number(base.chute.length),
            "hstop_observe": number(base.run.duration), "hstop_window": number(VERDICT_WINDOW),
+           "hstop_window_after_launch": number(VERDICT_WINDOW_AFTER_LAUNCH),
            "hstop_n_angles": str(len(points)), "hstop_n_runs": str(sum(len(p.trials) for p in points)),
            "hstop_n_bracketed": str(sum(p.bracketed for p in points)),
            "hstop_launch_angle": number(LAUNCH[0]), "hstop_launch_duration": number(LAUNCH[1]),
@@ -522,13 +524,14 @@ def from_flow_markdown():
     angle, duration = LAUNCH
     start = {p.angle_deg: p for p in read_hstop(paths.HSTOP)}
     lines = [f"\n**From a flowing bed.** Each bed was first set flowing at {number(angle)}° for {number(duration)} s, "
-             f"then observed on its chute for {number(OBSERVATION_AFTER_LAUNCH)} s with the start protocol's verdict "
+             f"then observed on its chute for {number(OBSERVATION_AFTER_LAUNCH)} s with the start protocol's verdict over "
+             f"the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s "
              "(`make hstop-from-flow`).\n",
              "| θ [deg] | h_stop, tilted from rest | h_stop, from a flowing bed |", "|---|---|---|"]
     lines += [f"| {number(p.angle_deg)} | {_bracket(start[p.angle_deg]) if p.angle_deg in start else NOT_AVAILABLE} | "
               f"{_bracket(p)} |" for p in points]
     lines += ["", "| θ [deg] | H / d | ⟨v_x⟩ at the end of the launch [m/s] | ⟨v_x⟩ over the final "
-              f"{number(VERDICT_WINDOW)} s [m/s] | verdict |", "|---|---|---|---|---|"]
+              f"{number(VERDICT_WINDOW_AFTER_LAUNCH)} s [m/s] | verdict |", "|---|---|---|---|---|"]
     lines += [f"| {number(p.angle_deg)} | {number(t.height)} | {number(t.launch_velocity)} | "
               f"{number(t.mean_velocity)} | {'flows' if t.flowing else 'stopped'} |" for p in points for t in p.trials]
     return "\n".join(lines) + "\n"

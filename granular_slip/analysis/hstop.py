@@ -47,8 +47,10 @@ stops. With a launch (``launch=(angle, duration)``, ``granular-slip hstop
 --launch-angle``) every trial is set flowing first: the deposit is tilted to
 the launch angle, steeper than theta, and after the launch duration the chute
 goes to theta (``chute.launch_angle_deg``, :mod:`granular_slip.chute_run`);
-the observation (:data:`OBSERVATION_AFTER_LAUNCH`, 6 s) and its verdict
-follow the launch. A trial records the bed's <v_x> over the launch's last
+the observation (:data:`OBSERVATION_AFTER_LAUNCH`, 6 s) and its verdict,
+over the final :data:`VERDICT_WINDOW_AFTER_LAUNCH` (2 s, a third of the
+observation: over 1 s a steady flow's fluctuation read as a stop), follow the
+launch. A trial records the bed's <v_x> over the launch's last
 :data:`LAUNCH_SAMPLE` (``launch_velocity``): a bed that was not flowing then
 (below ``FLOW_VELOCITY sqrt(g d)``) did not start on the launch, and its "stopped"
 says nothing about stopping. A bed that outruns the time step during the launch
@@ -95,6 +97,12 @@ DECELERATION = VELOCITY_DRIFT
 #: its last 0.3 s; over 1 s a fluctuation of a flowing bed no longer reads as a stop, while a bed
 #: on its way to rest (its velocity halves within a second) still does.
 VERDICT_WINDOW = 1.0
+#: The verdict's window after a launch [s]: a third of the observation. Over 1 s a bed flowing
+#: steadily at 0.49-0.51 m/s from 2 to 7 s (28 deg, 25 d) lost 5.7 % and read as stopped. On the
+#: ten stopping-protocol trials of data/README.md the velocity loss over 2 s is -1.3 to 1.6 % for the
+#: beds flowing steadily and 16 % to 260 % for those slowing to rest, against -1.8 to 5.7 % and 11 % to
+#: 330 % over 1 s, and -9.3 to 7.8 % and 13 % to 180 % over 3 s; chosen on those trials.
+VERDICT_WINDOW_AFTER_LAUNCH = 2.0
 #: Final part of a launch over which a trial's launch_velocity is averaged [s].
 LAUNCH_SAMPLE = 0.1
 #: The launch of the stopping protocol as published (``make hstop-from-flow``): 1 s at 30 deg, where
@@ -353,7 +361,8 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, laun
         The verdict of :func:`flow_verdict`, <v_x> [m/s], and <v_x> over the launch's last
         :data:`LAUNCH_SAMPLE` [m/s] (NaN without a launch). A trial that stops on a runaway
         velocity (:class:`~granular_slip.simulation.RunawayVelocity`) after its launch flows, with
-        <v_x> over the last :data:`VERDICT_WINDOW` before it stopped.
+        <v_x> over the last :data:`VERDICT_WINDOW` before it stopped. A launched trial is judged
+        over :data:`VERDICT_WINDOW_AFTER_LAUNCH` instead.
 
     Raises
     ------
@@ -361,6 +370,7 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, laun
         When it stops so during its launch.
     """
     config = make_hstop_config(angle_deg, height_over_d, base_config, launch)
+    window = VERDICT_WINDOW_AFTER_LAUNCH if config.chute.launched else VERDICT_WINDOW
     path = Path(run_dir) / f"{run_name(config)}.h5"
     done = complete_run(path, config)
     if done is not None:
@@ -375,11 +385,11 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, laun
                 raise RunawayVelocity(f"h_stop trial at {angle_deg:g} deg, H = {height_over_d:g} d: the bed ran "
                                       f"away during its launch at {config.chute.launch_angle_deg:g} deg; choose a "
                                       f"gentler or shorter launch ({exc})") from exc
-            flowing = float(np.mean(velocity[time >= time[-1] - VERDICT_WINDOW])) if time.size else math.nan
+            flowing = float(np.mean(velocity[time >= time[-1] - window])) if time.size else math.nan
             return True, flowing, _launch_velocity(config, time, velocity)
         series = {name: np.asarray(values) for name, values in run.series.items()}
     scale = math.sqrt(config.chute.gravity * config.particles.diameter)
-    flows, velocity = flow_verdict(series["time"], series["mean_velocity"], window=VERDICT_WINDOW,
+    flows, velocity = flow_verdict(series["time"], series["mean_velocity"], window=window,
                                    velocity_scale=scale)
     return flows, velocity, _launch_velocity(config, series["time"], series["mean_velocity"])
 

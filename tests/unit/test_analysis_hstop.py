@@ -7,6 +7,7 @@ import pytest
 
 from granular_slip.analysis import hstop as module_under_test
 from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
+                                          VERDICT_WINDOW_AFTER_LAUNCH,
                                           Bisection, HStopPoint, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
                                           hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
@@ -252,6 +253,26 @@ def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
     # launched for 1.5 s or more, the runaway is in the launch: the trial is not judged
     with pytest.raises(RunawayVelocity, match="during its launch at 35 deg"):
         module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path, launch=(35.0, 1.5))
+
+
+def test_a_launched_trial_is_judged_over_its_longer_window(monkeypatch, tmp_path):
+    class Fluctuating:
+        """Stands in for ChuteRun: a steady flow at 0.5 m/s fluctuating by 4 % with a 2 s period
+        (as the 28 deg, 25 d trial of data/README.md), falling over its last second."""
+
+        def __init__(self, config, path, resume):
+            t = np.arange(1, 701) * 0.01
+            self.series = {"time": t, "mean_velocity": 0.5 - 0.02 * np.sin(np.pi * (t - 6.5))}
+
+        def execute(self, progress):
+            pass
+
+    monkeypatch.setattr(module_under_test, "ChuteRun", Fluctuating)
+    assert VERDICT_WINDOW_AFTER_LAUNCH == 2 * VERDICT_WINDOW
+    # over 1 s it loses 10 %, a stop; over 2 s (a whole period) it does not slow: a flow
+    assert not module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path)[0]
+    flows, velocity, _ = module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path, launch=(30.0, 1.0))
+    assert flows and velocity == pytest.approx(0.5, rel=1e-3)
 
 
 def test_a_trial_whose_state_breaks_is_not_judged(monkeypatch, tmp_path):
