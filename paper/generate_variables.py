@@ -271,6 +271,8 @@ def _hstop_variables():
         f"h_stop({number(p.angle_deg)}°) {_bracket(p)} from a flowing bed"
         + (f", {_bracket(start[p.angle_deg])} from rest" if p.angle_deg in start else "") for p in from_flow
     ) or "not measured yet (`make hstop-from-flow`)"
+    out["hstop_from_flow_slowing"] = _still_slowing(from_flow, FLOW_VELOCITY * math.sqrt(
+        base.chute.gravity * base.particles.diameter))
     bracketed = [p for p in points if p.bracketed]
     out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
     if len(bracketed) >= MIN_FIT_POINTS:
@@ -513,6 +515,21 @@ def _bracket(point):
     if point.bracketed:
         return f"∈ [{number(point.low)}, {number(point.high)}] d"
     return f"> {number(point.low)} d" if math.isinf(point.high) else f"< {number(point.high)} d"
+
+
+def _still_slowing(points, at_rest_below):
+    """The sentence on the launched beds judged stopped that were still moving over their verdict's window."""
+    stopped = [t for p in points for t in p.trials if not t.flowing and t.launch_velocity > at_rest_below]
+    moving = [t for t in stopped if t.mean_velocity > at_rest_below]
+    if not moving:
+        return f"every bed judged stopped after its launch ({len(stopped)}) was at rest over its verdict's window."
+    speeds = [t.mean_velocity for t in moving]
+    return (f"{len(moving)} of the {len(stopped)} beds judged stopped after their launch were still moving over "
+            f"the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s (⟨v_x⟩ {number(min(speeds))}–{number(max(speeds))} "
+            "m/s) and were judged on their deceleration. A bed still slowing may come to rest or settle into a "
+            f"slower flow, which {number(OBSERVATION_AFTER_LAUNCH)} s do not decide (the velocity histories are in "
+            "`data/README.md`): the upper end of each bracket, a bed flowing steadily, is firm; its lower end is firm "
+            "only where that bed came to rest.")
 
 
 def from_flow_markdown():
