@@ -16,7 +16,9 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.hstop import far_above_length, fit_hstop, fit_hstop_asymptote, hstop_height, read_hstop
+from granular_slip.analysis.hstop import (FLOW_VELOCITY, HSTOP_BASE, OBSERVATION_AFTER_LAUNCH, far_above_length,
+                                          fit_hstop, fit_hstop_asymptote, hstop_height, read_hstop)
+from granular_slip.config import RunConfig
 
 STEM = "fig1_hstop"
 
@@ -47,9 +49,8 @@ def main():
             axis.plot([p.angle_deg for p in open_points], [p.low if above else p.high for p in open_points],
                       marker, color="black", mfc="none", linestyle="none", label=label)
     from_flow = read_hstop(paths.HSTOP_FROM_FLOW)
-    if from_flow:
-        _draw_from_flow(axis, from_flow)
-    note = _draw_fit(axis, bracketed)
+    flow_note = _draw_from_flow(axis, from_flow) if from_flow else ""
+    note = _draw_fit(axis, bracketed) + flow_note
     axis.set_xlabel(r"$\theta$ [deg]")
     axis.set_ylabel(r"$h_{stop} / d_p$")
     axis.set_ylim(0, 1.1 * max(t.height for p in points + from_flow for t in p.trials))
@@ -60,7 +61,8 @@ def main():
 
 
 def _draw_from_flow(axis, points):
-    """The stopping protocol's brackets, beside the start protocol's (slightly to the right)."""
+    """The stopping protocol's brackets, beside the start protocol's (slightly to the right); returns the
+    footer's note on their lower ends."""
     shift = 0.12  # deg: keeps the two protocols' bars apart at the same angle
     label = r"$h_{stop}$ from a flowing bed"
     for p in points:
@@ -72,6 +74,14 @@ def _draw_from_flow(axis, points):
             axis.plot([p.angle_deg + shift], [p.low if above else p.high], "^" if above else "v", color="C1",
                       mfc="none", linestyle="none", label=label)
         label = None
+    # a lower end judged on deceleration: the bed was still moving, to rest or to a slower flow
+    base = RunConfig.from_dict(HSTOP_BASE)
+    at_rest_below = FLOW_VELOCITY * math.sqrt(base.chute.gravity * base.particles.diameter)
+    slowing = sum(1 for p in points if p.bracketed
+                  and any(t.height == p.low and not t.flowing and t.mean_velocity > at_rest_below for t in p.trials))
+    bracketed = sum(p.bracketed for p in points)
+    return (f"; from a flowing bed, {slowing} of {bracketed} lower ends are beds still moving after "
+            f"{OBSERVATION_AFTER_LAUNCH:g} s (not firm)") if slowing else ""
 
 
 def _draw_fit(axis, bracketed):

@@ -98,10 +98,10 @@ DECELERATION = VELOCITY_DRIFT
 #: on its way to rest (its velocity halves within a second) still does.
 VERDICT_WINDOW = 1.0
 #: The verdict's window after a launch [s]: a third of the observation. Over 1 s a bed flowing
-#: steadily at 0.49-0.51 m/s from 2 to 7 s (28 deg, 25 d) lost 5.7 % and read as stopped. On the
-#: ten stopping-protocol trials of data/README.md the velocity loss over 2 s is -1.3 to 1.6 % for the
-#: beds flowing steadily and 16 % to 260 % for those slowing to rest, against -1.8 to 5.7 % and 11 % to
-#: 330 % over 1 s, and -9.3 to 7.8 % and 13 % to 180 % over 3 s; chosen on those trials.
+#: steadily at 0.49-0.51 m/s from 2 to 7 s (28 deg, 25 d) lost 5.7 % and read as stopped. Over 2 s the
+#: velocity losses of the eleven launched trials of data/README.md fall in two groups far on either
+#: side of DECELERATION (-1.3 to 1.8 %, 10 to 260 %); over 1 s and 3 s beds land within 1-4 points of
+#: it (5.7 %, 7.8 %, 8.7 %). Chosen on those trials.
 VERDICT_WINDOW_AFTER_LAUNCH = 2.0
 #: Final part of a launch over which a trial's launch_velocity is averaged [s].
 LAUNCH_SAMPLE = 0.1
