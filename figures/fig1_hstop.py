@@ -16,9 +16,8 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.hstop import (FLOW_VELOCITY, HSTOP_BASE, OBSERVATION_AFTER_LAUNCH, far_above_length,
-                                          fit_hstop, fit_hstop_asymptote, hstop_height, read_hstop)
-from granular_slip.config import RunConfig
+from granular_slip.analysis.hstop import (OBSERVATION_AFTER_LAUNCH, far_above_length, fit_hstop, fit_hstop_asymptote,
+                                          hstop_height, judged_on_deceleration, read_hstop)
 
 STEM = "fig1_hstop"
 
@@ -75,10 +74,8 @@ def _draw_from_flow(axis, points):
                       mfc="none", linestyle="none", label=label)
         label = None
     # a lower end judged on deceleration: the bed was still moving, to rest or to a slower flow
-    base = RunConfig.from_dict(HSTOP_BASE)
-    at_rest_below = FLOW_VELOCITY * math.sqrt(base.chute.gravity * base.particles.diameter)
     slowing = sum(1 for p in points if p.bracketed
-                  and any(t.height == p.low and not t.flowing and t.mean_velocity > at_rest_below for t in p.trials))
+                  and any(t.height == p.low and judged_on_deceleration(t) for t in p.trials))
     bracketed = sum(p.bracketed for p in points)
     return (f"; from a flowing bed, {slowing} of {bracketed} lower ends are beds still moving after "
             f"{OBSERVATION_AFTER_LAUNCH:g} s (not firm)") if slowing else ""

@@ -30,8 +30,8 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
                                         partition_runs, reduced_chi_square, slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
                                           MAX_BISECTIONS, OBSERVATION_AFTER_LAUNCH, RESOLUTION, VERDICT_WINDOW,
-                                          VERDICT_WINDOW_AFTER_LAUNCH,
-                                          far_above_length, fit_hstop, fit_hstop_asymptote, read_hstop)
+                                          VERDICT_WINDOW_AFTER_LAUNCH, at_rest_velocity,
+                                          far_above_length, fit_hstop, fit_hstop_asymptote, judged_on_deceleration, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -271,8 +271,7 @@ def _hstop_variables():
         f"h_stop({number(p.angle_deg)}°) {_bracket(p)} from a flowing bed"
         + (f", {_bracket(start[p.angle_deg])} from rest" if p.angle_deg in start else "") for p in from_flow
     ) or "not measured yet (`make hstop-from-flow`)"
-    out["hstop_from_flow_slowing"] = _still_slowing(from_flow, FLOW_VELOCITY * math.sqrt(
-        base.chute.gravity * base.particles.diameter))
+    out["hstop_from_flow_slowing"] = _still_slowing(from_flow, at_rest_velocity(base))
     bracketed = [p for p in points if p.bracketed]
     out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
     if len(bracketed) >= MIN_FIT_POINTS:
@@ -520,7 +519,7 @@ def _bracket(point):
 def _still_slowing(points, at_rest_below):
     """The sentence on the launched beds judged stopped that were still moving over their verdict's window."""
     stopped = [t for p in points for t in p.trials if not t.flowing and t.launch_velocity > at_rest_below]
-    moving = [t for t in stopped if t.mean_velocity > at_rest_below]
+    moving = [t for t in stopped if judged_on_deceleration(t)]
     if not moving:
         return f"every bed judged stopped after its launch ({len(stopped)}) was at rest over its verdict's window."
     speeds = [t.mean_velocity for t in moving]

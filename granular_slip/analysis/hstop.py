@@ -394,6 +394,17 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, laun
     return flows, velocity, _launch_velocity(config, series["time"], series["mean_velocity"])
 
 
+def at_rest_velocity(config):
+    """<v_x> [m/s] below which a bed of ``config`` is at rest: FLOW_VELOCITY sqrt(g d), the verdict's bound."""
+    return FLOW_VELOCITY * math.sqrt(config.chute.gravity * config.particles.diameter)
+
+
+def judged_on_deceleration(trial, base_config=None):
+    """Whether ``trial`` was judged stopped while still moving over its verdict's window: slowing, to rest
+    or to a slower flow, rather than at rest (``base_config`` as in :func:`make_hstop_config`)."""
+    return not trial.flowing and trial.mean_velocity > at_rest_velocity(_base(base_config))
+
+
 def _launch_velocity(config, time, mean_velocity):
     """<v_x> over the last LAUNCH_SAMPLE of the launch of ``config`` [m/s]; NaN without one."""
     if not config.chute.launched:

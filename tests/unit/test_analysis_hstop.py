@@ -9,7 +9,7 @@ from granular_slip.analysis import hstop as module_under_test
 from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
                                           VERDICT_WINDOW_AFTER_LAUNCH,
                                           Bisection, HStopPoint, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
-                                          hstop_directory,
+                                          hstop_directory, judged_on_deceleration,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
                                           read_hstop, run_hstop_campaign, write_hstop)
 from granular_slip.campaign import run_name
@@ -131,6 +131,13 @@ def test_a_campaign_at_some_angles_keeps_the_others():
     assert merged[1] is again[0] and merged[2] is again[1]
     assert merge_points([], again) == again
     assert merge_points(first, []) == first
+
+
+def test_a_stop_judged_on_deceleration_is_a_bed_still_moving():
+    # the verdict's bound at d = 1 mm, g = 9.81 m/s2: 0.01 sqrt(g d) = 0.00099 m/s
+    assert judged_on_deceleration(Trial(28.0, 21.5, False, 0.34))
+    assert not judged_on_deceleration(Trial(28.0, 21.5, False, 0.0005))
+    assert not judged_on_deceleration(Trial(28.0, 25.0, True, 0.5))
 
 
 def measured_by_fake(angle_deg, base_toml, run_dir, launch, protocol):
