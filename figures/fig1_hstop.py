@@ -7,6 +7,8 @@ beyond the start interval); small symbols: every trial (dot flowed, cross
 stopped); line: the fitted law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
 In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the stopping
 protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), which the fit does not use.
+The footer counts, for each protocol, the bracket lower ends set by a bed still slowing when its
+observation ended (not firm: it might have settled into a slower flow).
 Without h_stop data the script says so and writes nothing.
 """
 import math
@@ -16,8 +18,8 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.hstop import (OBSERVATION_AFTER_LAUNCH, far_above_length, fit_hstop, fit_hstop_asymptote,
-                                          hstop_height, judged_on_deceleration, read_hstop)
+from granular_slip.analysis.hstop import (far_above_length, fit_hstop, fit_hstop_asymptote, hstop_height,
+                                          read_hstop)
 
 STEM = "fig1_hstop"
 
@@ -54,7 +56,8 @@ def main():
     axis.set_ylabel(r"$h_{stop} / d_p$")
     axis.set_ylim(0, 1.1 * max(t.height for p in points + from_flow for t in p.trials))
     axis.legend(loc="upper right")
-    common.footer(figure, f"h_stop protocol: {len(points)} angles, {len(trials)} runs; {note}")
+    common.footer(figure, f"h_stop protocol: {len(points)} angles, {len(trials)} runs; {note}"
+                          f"{_not_firm_note('tilted from rest', bracketed)}")
     common.save(figure, STEM)
     return 0
 
@@ -73,12 +76,14 @@ def _draw_from_flow(axis, points):
             axis.plot([p.angle_deg + shift], [p.low if above else p.high], "^" if above else "v", color="C1",
                       mfc="none", linestyle="none", label=label)
         label = None
-    # a lower end judged on deceleration: the bed was still moving, to rest or to a slower flow
-    slowing = sum(1 for p in points if p.bracketed
-                  and any(t.height == p.low and judged_on_deceleration(t) for t in p.trials))
-    bracketed = sum(p.bracketed for p in points)
-    return (f"; from a flowing bed, {slowing} of {bracketed} lower ends are beds still moving after "
-            f"{OBSERVATION_AFTER_LAUNCH:g} s (not firm)") if slowing else ""
+    return _not_firm_note("from a flowing bed", [p for p in points if p.bracketed])
+
+
+def _not_firm_note(label, bracketed):
+    """The footer's note on the lower ends of ``bracketed`` set by beds still slowing when their longest
+    observation ended (not firm: to rest or to a slower flow), empty when there are none."""
+    loose = sum(not p.low_is_firm for p in bracketed)
+    return f"; {label}, {loose} of {len(bracketed)} lower ends still slowing (not firm)" if loose else ""
 
 
 def _draw_fit(axis, bracketed):

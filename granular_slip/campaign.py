@@ -41,10 +41,9 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UNITS, checkpoint_path, end_state_path,
+from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UNITS, checkpoint_path, resume_point,
                                      run_chute, saved_flow_time)
 from granular_slip.io.checkpoint import load_checkpoint
-from granular_slip.io.runfile import RunFileError, read_run_header
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
@@ -368,24 +367,6 @@ def lengthened(config, windows):
     return RunConfig.from_dict({**data, "run": {**run, "duration": run["duration"] + windows * run["averaging_window"]}})
 
 
-def _resume_point(chain, run_path):
-    """Index in ``chain`` (a configuration and its lengthenings) of the one the run at ``run_path``
-    continues: that of its checkpoint, else of its end state, else of its complete file (made
-    before end states were kept), else 0; None when its checkpoint or end state belongs to another
-    configuration (an earlier version of the preset: the run starts over)."""
-    for saved in (checkpoint_path(run_path), end_state_path(run_path)):
-        if saved.exists():
-            toml = load_checkpoint(saved)["config_toml"]
-            return next((k for k, config in enumerate(chain) if config.to_toml() == toml), None)
-    try:
-        header = read_run_header(run_path)
-    except RunFileError:
-        return 0
-    if header.provenance.get("status") != "complete":
-        return 0
-    return next((k for k, config in enumerate(chain) if config.run_id() == header.run_id), 0)
-
-
 def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_extensions):
     """Worker: run one configuration to completion, lengthened one averaging window at a time
     while it flows unsteadily (up to ``max_extensions`` windows); returns its summary without
@@ -398,7 +379,7 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
         if not acquired or _recorded(out_dir, name, config, max_extensions):
             return None
         try:
-            k = _resume_point(chain, run_path)
+            k = resume_point(chain, run_path)
             fresh = k is None
             k = 0 if fresh else k
             summary = run_chute(chain[k], run_path, resume=not fresh, progress=False)

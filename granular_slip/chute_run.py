@@ -54,7 +54,7 @@ from granular_slip.analysis.steady import steady_state
 from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
 from granular_slip.config import ConfigError, RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
-from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, write_run
+from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, read_run_header, write_run
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip, bulk_solid_fraction
 from granular_slip.sampling.profiles import contact_stress_sums
 
@@ -387,6 +387,35 @@ def saved_flow_time(state, dt):
 def checkpoint_path(path):
     """The checkpoint ``<path>.checkpoint`` beside the run file ``path``."""
     return Path(str(path) + ".checkpoint")
+
+
+def resume_point(chain, path):
+    """Index in ``chain`` (a configuration and its lengthenings, shortest first) of the one the run
+    at ``path`` continues: that of its checkpoint, else of its end state, else of its complete file
+    (made before end states were kept), else 0; None when its checkpoint or end state belongs to
+    another configuration (an earlier version of the protocol: the run starts over).
+
+    Parameters
+    ----------
+    chain : sequence of RunConfig
+    path : path
+        The run file.
+
+    Returns
+    -------
+    int or None
+    """
+    for saved in (checkpoint_path(path), end_state_path(path)):
+        if saved.exists():
+            toml = load_checkpoint(saved)["config_toml"]
+            return next((k for k, config in enumerate(chain) if config.to_toml() == toml), None)
+    try:
+        header = read_run_header(path)
+    except RunFileError:
+        return 0
+    if header.provenance.get("status") != "complete":
+        return 0
+    return next((k for k, config in enumerate(chain) if config.run_id() == header.run_id), 0)
 
 
 def end_state_path(path):

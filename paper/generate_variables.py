@@ -29,9 +29,10 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
                                         fit_slip_law, fit_table, letter_agreement, normalized_residuals,
                                         partition_runs, reduced_chi_square, slip_law, wall_ratio)
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
-                                          MAX_BISECTIONS, OBSERVATION_AFTER_LAUNCH, RESOLUTION, VERDICT_WINDOW,
-                                          VERDICT_WINDOW_AFTER_LAUNCH, at_rest_velocity,
-                                          far_above_length, fit_hstop, fit_hstop_asymptote, judged_on_deceleration, read_hstop)
+                                          MAX_BISECTIONS, MAX_OBSERVATION, MAX_OBSERVATION_AFTER_LAUNCH,
+                                          OBSERVATION_AFTER_LAUNCH, RESOLUTION, SLOWING, VERDICT_WINDOW,
+                                          VERDICT_WINDOW_AFTER_LAUNCH, far_above_length, fit_hstop,
+                                          fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -264,14 +265,17 @@ def _hstop_variables():
            "hstop_n_angles": str(len(points)), "hstop_n_runs": str(sum(len(p.trials) for p in points)),
            "hstop_n_bracketed": str(sum(p.bracketed for p in points)),
            "hstop_launch_angle": number(LAUNCH[0]), "hstop_launch_duration": number(LAUNCH[1]),
-           "hstop_observe_after_launch": number(OBSERVATION_AFTER_LAUNCH)}
+           "hstop_observe_after_launch": number(OBSERVATION_AFTER_LAUNCH),
+           "hstop_max_observe": number(MAX_OBSERVATION),
+           "hstop_max_observe_after_launch": number(MAX_OBSERVATION_AFTER_LAUNCH)}
     start = {p.angle_deg: p for p in points}
     from_flow = read_hstop(paths.HSTOP_FROM_FLOW)
     out["hstop_from_flow"] = "; ".join(
         f"h_stop({number(p.angle_deg)}°) {_bracket(p)} from a flowing bed"
         + (f", {_bracket(start[p.angle_deg])} from rest" if p.angle_deg in start else "") for p in from_flow
     ) or "not measured yet (`make hstop-from-flow`)"
-    out["hstop_from_flow_slowing"] = _still_slowing(from_flow, at_rest_velocity(base))
+    out["hstop_not_firm"] = _lower_ends_not_firm({"tilted from rest": (points, MAX_OBSERVATION),
+                                                  "from a flowing bed": (from_flow, MAX_OBSERVATION_AFTER_LAUNCH)})
     bracketed = [p for p in points if p.bracketed]
     out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
     if len(bracketed) >= MIN_FIT_POINTS:
@@ -516,19 +520,31 @@ def _bracket(point):
     return f"> {number(point.low)} d" if math.isinf(point.high) else f"< {number(point.high)} d"
 
 
-def _still_slowing(points, at_rest_below):
-    """The sentence on the launched beds judged stopped that were still moving over their verdict's window."""
-    stopped = [t for p in points for t in p.trials if not t.flowing and t.launch_velocity > at_rest_below]
-    moving = [t for t in stopped if judged_on_deceleration(t)]
-    if not moving:
-        return f"every bed judged stopped after its launch ({len(stopped)}) was at rest over its verdict's window."
-    speeds = [t.mean_velocity for t in moving]
-    return (f"{len(moving)} of the {len(stopped)} beds judged stopped after their launch were still moving over "
-            f"the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s (⟨v_x⟩ {number(min(speeds))}–{number(max(speeds))} "
-            "m/s) and were judged on their deceleration. A bed still slowing may come to rest or settle into a "
-            f"slower flow, which {number(OBSERVATION_AFTER_LAUNCH)} s do not decide (the velocity histories are in "
-            "`data/README.md`): the upper end of each bracket, a bed flowing steadily, is firm; its lower end is firm "
-            "only where that bed came to rest.")
+def _lower_ends_not_firm(protocols):
+    """The sentence on the bracket lower ends that are beds still slowing after their observation
+    (``protocols``: label to its HStopPoints and its longest observation [s])."""
+    counts = []
+    for label, (points, longest) in protocols.items():
+        bracketed = [p for p in points if p.bracketed]
+        loose = [p for p in bracketed if not p.low_is_firm]
+        if not bracketed:
+            continue
+        counts.append(f"{len(loose)} of {len(bracketed)} {label}")
+        if loose:
+            observed = [t.observed for p in loose for t in p.trials if t.height == p.low]
+            span = (number(min(observed)) if min(observed) == max(observed)
+                    else f"{number(min(observed))}–{number(max(observed))}")
+            counts[-1] += (f" ({', '.join(f'{number(p.angle_deg)}°' for p in loose)}; observed {span} s"
+                           + (", measured before beds were observed longer)" if max(observed) < longest else ")"))
+    return ("A bed that is still moving and slowing at the end of its observation is observed longer, up to "
+            f"{number(MAX_OBSERVATION)} s tilted from rest and {number(MAX_OBSERVATION_AFTER_LAUNCH)} s after a "
+            "launch; one still slowing then is counted stopped, and a bracket's lower end set by such a bed is not "
+            "firm: it might have settled into a slower flow. Lower ends not firm: " + "; ".join(counts) + ".")
+
+
+def verdict_label(trial):
+    """A trial's verdict as the book prints it."""
+    return "still slowing (counted stopped)" if trial.verdict == SLOWING else trial.verdict
 
 
 def from_flow_markdown():
@@ -541,15 +557,15 @@ def from_flow_markdown():
     start = {p.angle_deg: p for p in read_hstop(paths.HSTOP)}
     lines = [f"\n**From a flowing bed.** Each bed was first set flowing at {number(angle)}° for {number(duration)} s, "
              f"then observed on its chute for {number(OBSERVATION_AFTER_LAUNCH)} s with the start protocol's verdict over "
-             f"the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s "
-             "(`make hstop-from-flow`).\n",
+             f"the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s, and longer, up to "
+             f"{number(MAX_OBSERVATION_AFTER_LAUNCH)} s, while it was still slowing (`make hstop-from-flow`).\n",
              "| θ [deg] | h_stop, tilted from rest | h_stop, from a flowing bed |", "|---|---|---|"]
     lines += [f"| {number(p.angle_deg)} | {_bracket(start[p.angle_deg]) if p.angle_deg in start else NOT_AVAILABLE} | "
               f"{_bracket(p)} |" for p in points]
-    lines += ["", "| θ [deg] | H / d | ⟨v_x⟩ at the end of the launch [m/s] | ⟨v_x⟩ over the final "
-              f"{number(VERDICT_WINDOW_AFTER_LAUNCH)} s [m/s] | verdict |", "|---|---|---|---|---|"]
-    lines += [f"| {number(p.angle_deg)} | {number(t.height)} | {number(t.launch_velocity)} | "
-              f"{number(t.mean_velocity)} | {'flows' if t.flowing else 'stopped'} |" for p in points for t in p.trials]
+    lines += ["", "| θ [deg] | H / d | ⟨v_x⟩ at the end of the launch [m/s] | observed after the launch [s] | "
+              f"⟨v_x⟩ over the final {number(VERDICT_WINDOW_AFTER_LAUNCH)} s [m/s] | verdict |", "|---|---|---|---|---|---|"]
+    lines += [f"| {number(p.angle_deg)} | {number(t.height)} | {number(t.launch_velocity)} | {number(t.observed)} | "
+              f"{number(t.mean_velocity)} | {verdict_label(t)} |" for p in points for t in p.trials]
     return "\n".join(lines) + "\n"
 
 

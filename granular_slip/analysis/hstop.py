@@ -21,17 +21,24 @@ A trial. The bed is built and deposited as in every chute run
 then gravity tilted to theta), with the letter's parameters of Fig. 1 by
 default (:data:`HSTOP_BASE`: elongated pentagons, mu_pw = 0.8,
 rho_p = 1000 kg/m^3). After ``run.duration`` seconds of flow (the observation
-time) the bed *flows* when, over the final :data:`VERDICT_WINDOW` (1 s, half
-the observation):
+time) the final :data:`VERDICT_WINDOW` (1 s, half the observation) of its
+mass-averaged velocity <v_x>(t) gets one of three verdicts (:func:`flow_verdict`):
 
-* its mass-averaged velocity <v_x> exceeds ``0.01 sqrt(g d)``, the threshold
-  of ``flowing`` in :mod:`granular_slip.analysis.steady`; and
-* it is not decelerating: the least-squares slope a of v_x(t) over the window
-  of duration T satisfies ``-a T / <v_x> < 0.05``, the velocity-drift bound
-  of a steady run. A bed that accelerates (a > 0) flows.
+* **at rest** (:data:`AT_REST`): <v_x> over the window is at most
+  ``0.01 sqrt(g d)``, the threshold of ``flowing`` in
+  :mod:`granular_slip.analysis.steady`;
+* **flowing** (:data:`FLOWING`): it moves and is not decelerating: the
+  least-squares slope a of v_x(t) over the window of duration T satisfies
+  ``-a T / <v_x> < 0.05``, the velocity-drift bound of a steady run. A bed that
+  accelerates (a > 0) flows;
+* **slowing** (:data:`SLOWING`): it moves and loses 5 % or more over the window.
 
-So a bed flows when it moves and is either steady or speeding up, and is
-stopped when it is at rest or on its way to rest. A trial whose bed outruns the
+A slowing bed may come to rest or settle into a slower flow, so it is observed
+longer, one window at a time (the run lengthened from its end state, bit for
+bit), until it is at rest or flowing or its observation reaches
+:data:`MAX_OBSERVATION` (6 s). A bed still slowing then is counted stopped by
+the bisection, and a bracket whose lower end it is has a lower end that is not
+firm (:attr:`HStopPoint.low_is_firm`). A trial whose bed outruns the
 time step (a surface grain would move more than the engine's guard allows in
 one step, :class:`~granular_slip.simulation.RunawayVelocity`)
 flows: only a fast, accelerating bed does that, as the steepest angles'
@@ -50,7 +57,8 @@ goes to theta (``chute.launch_angle_deg``, :mod:`granular_slip.chute_run`);
 the observation (:data:`OBSERVATION_AFTER_LAUNCH`, 6 s) and its verdict,
 over the final :data:`VERDICT_WINDOW_AFTER_LAUNCH` (2 s, a third of the
 observation: over 1 s a steady flow's fluctuation read as a stop), follow the
-launch. A trial records the bed's <v_x> over the launch's last
+launch, and a bed still slowing is observed up to
+:data:`MAX_OBSERVATION_AFTER_LAUNCH` (12 s) after its launch. A trial records the bed's <v_x> over the launch's last
 :data:`LAUNCH_SAMPLE` (``launch_velocity``): a bed that was not flowing then
 (below ``FLOW_VELOCITY sqrt(g d)``) did not start on the launch, and its "stopped"
 says nothing about stopping. A bed that outruns the time step during the launch
@@ -80,7 +88,7 @@ from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT
 from granular_slip.campaign import exclusive, launch_tag, run_name
-from granular_slip.chute_run import ChuteRun, complete_run
+from granular_slip.chute_run import ChuteRun, complete_run, resume_point
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
 from granular_slip.presets import SOLVER_PRESETS
@@ -103,6 +111,17 @@ VERDICT_WINDOW = 1.0
 #: side of DECELERATION (-1.3 to 1.8 %, 10 to 260 %); over 1 s and 3 s beds land within 1-4 points of
 #: it (5.7 %, 7.8 %, 8.7 %). Chosen on those trials.
 VERDICT_WINDOW_AFTER_LAUNCH = 2.0
+#: The three verdicts of a trial (:func:`flow_verdict`).
+FLOWING, AT_REST, SLOWING = "flowing", "at rest", "slowing"
+#: Longest observation of a bed still slowing, tilted from rest [s]: three times the observation.
+#: From rest, 7 of the 46 trials of data/README.md (fourth session) were judged stopped while still
+#: moving at 0.012-0.15 m/s after 2 s, each the lower end of its angle's bracket.
+MAX_OBSERVATION = 6.0
+#: Longest observation of a bed still slowing after its launch [s]: twice OBSERVATION_AFTER_LAUNCH.
+#: After 6 s the 26 deg 32 d bed was losing about 0.05 m/s per second at 0.15-0.2 m/s, so that it comes
+#: to rest within some 4 s more if it keeps slowing so; the 28 deg 21.5 d bed ran at 0.31-0.37 m/s
+#: from 2 to 7 s, and 6 s more tell a slower steady flow from a slow stop.
+MAX_OBSERVATION_AFTER_LAUNCH = 12.0
 #: Final part of a launch over which a trial's launch_velocity is averaged [s].
 LAUNCH_SAMPLE = 0.1
 #: The launch of the stopping protocol as published (``make hstop-from-flow``): 1 s at 30 deg, where
@@ -130,19 +149,47 @@ HSTOP_BASE = {
             "snapshot_interval": 0.5, "checkpoint_interval": 2000},
 }
 HSTOP_COLUMNS = ("angle_deg", "h_stop_low", "h_stop_high", "h_stop")
-TRIAL_COLUMNS = ("angle_deg", "height", "flowing", "mean_velocity", "launch_velocity")
+TRIAL_COLUMNS = ("angle_deg", "height", "verdict", "mean_velocity", "launch_velocity", "observed")
 
 
 @dataclass(frozen=True)
 class Trial:
-    """One bed tried: inclination [deg], height H / d, verdict, <v_x> over the window [m/s] and
-    <v_x> at the end of its launch [m/s] (NaN without a launch)."""
+    """One bed tried.
+
+    Attributes
+    ----------
+    angle_deg : float
+        Inclination [degrees].
+    height : float
+        Bed height H / d.
+    verdict : str
+        :data:`FLOWING`, :data:`AT_REST` or :data:`SLOWING` (still slowing when its longest
+        observation ended).
+    mean_velocity : float
+        <v_x> over the verdict's window [m/s].
+    launch_velocity : float
+        <v_x> at the end of its launch [m/s] (NaN without a launch).
+    observed : float
+        How long the bed was observed after its tilt, or after its launch [s]; for a bed that
+        outran the time step, until it did (NaN when not recorded).
+    """
 
     angle_deg: float
     height: float
-    flowing: bool
+    verdict: str
     mean_velocity: float
     launch_velocity: float = math.nan
+    observed: float = math.nan
+
+    def __post_init__(self):
+        if self.verdict not in (FLOWING, AT_REST, SLOWING):
+            raise ValueError(f"Trial: verdict must be one of {FLOWING!r}, {AT_REST!r}, {SLOWING!r}; "
+                             f"got {self.verdict!r}")
+
+    @property
+    def flowing(self):
+        """bool: The bisection's outcome: a bed flows, or counts as stopped (at rest or still slowing)."""
+        return self.verdict == FLOWING
 
 
 @dataclass(frozen=True)
@@ -173,6 +220,12 @@ class HStopPoint:
     def h_stop(self):
         """float: Midpoint of the bracket, NaN when it is open."""
         return 0.5 * (self.low + self.high) if self.bracketed else math.nan
+
+    @property
+    def low_is_firm(self):
+        """bool: The lower end is 0 or a bed that came to rest, not one counted stopped while still
+        slowing (:data:`SLOWING`), which might have settled into a slower flow."""
+        return self.low == 0 or any(t.height == self.low and t.verdict == AT_REST for t in self.trials)
 
 
 class Bisection:
@@ -237,7 +290,7 @@ class Bisection:
         return HStopPoint(self.angle_deg, self._low, self._high, tuple(self._trials))
 
 
-def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESOLUTION,
+def measure_hstop(angles_deg, judge, *, low=LOW, high=HIGH, resolution=RESOLUTION,
                   max_bisections=MAX_BISECTIONS):
     """Bracket h_stop at each inclination by bisection on H.
 
@@ -245,9 +298,8 @@ def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESO
     ----------
     angles_deg : sequence of float
         Inclinations [degrees].
-    is_flowing : callable
-        ``is_flowing(angle_deg, height_over_d) -> (bool, mean_velocity, launch_velocity)``,
-        e.g. :func:`run_hstop_point`.
+    judge : callable
+        ``judge(angle_deg, height_over_d) -> Trial``, e.g. :func:`run_hstop_point`.
     low, high, resolution, max_bisections
         As in :class:`Bisection`.
 
@@ -260,14 +312,13 @@ def measure_hstop(angles_deg, is_flowing, *, low=LOW, high=HIGH, resolution=RESO
     for angle in angles_deg:
         search = Bisection(angle, low=low, high=high, resolution=resolution, max_bisections=max_bisections)
         while (height := search.next_height()) is not None:
-            flows, velocity, launch_velocity = is_flowing(angle, height)
-            search.record(Trial(float(angle), height, bool(flows), float(velocity), float(launch_velocity)))
+            search.record(judge(angle, height))
         points.append(search.result())
     return points
 
 
 def flow_verdict(time, mean_velocity, *, window, velocity_scale):
-    """Does a bed flow, judged on the final window of its velocity series?
+    """The verdict on a bed, judged on the final window of its velocity series.
 
     Parameters
     ----------
@@ -280,8 +331,10 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
 
     Returns
     -------
-    flows : bool
-        <v_x> > FLOW_VELOCITY sqrt(g d) and -a T / <v_x> < DECELERATION.
+    verdict : str
+        :data:`AT_REST` when <v_x> <= FLOW_VELOCITY sqrt(g d); else :data:`FLOWING` when
+        -a T / <v_x> < DECELERATION (a the least-squares slope, T the window's span), else
+        :data:`SLOWING`.
     mean_velocity : float
         <v_x> over the window [m/s].
 
@@ -289,11 +342,13 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 1.0, 11)
-    >>> flows, velocity = flow_verdict(t, 0.1 + 0 * t, window=0.5, velocity_scale=0.1)
-    >>> flows, round(velocity, 12)
-    (True, 0.1)
+    >>> verdict, velocity = flow_verdict(t, 0.1 + 0 * t, window=0.5, velocity_scale=0.1)
+    >>> verdict, round(velocity, 12)
+    ('flowing', 0.1)
     >>> flow_verdict(t, 0.1 * (1 - t), window=0.5, velocity_scale=0.1)[0]
-    False
+    'slowing'
+    >>> flow_verdict(t, 0 * t, window=0.5, velocity_scale=0.1)[0]
+    'at rest'
     """
     time, velocity = np.asarray(time, dtype=np.float64), np.asarray(mean_velocity, dtype=np.float64)
     last = time >= time[-1] - window * (1 + 1e-9)
@@ -301,10 +356,10 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
         raise ValueError(f"flow_verdict: the window of {window} s holds fewer than 3 samples")
     t, v = time[last], velocity[last]
     mean = float(np.mean(v))
+    if not mean > FLOW_VELOCITY * velocity_scale:
+        return AT_REST, mean
     slope = float(np.polyfit(t, v, 1)[0])
-    moving = mean > FLOW_VELOCITY * velocity_scale
-    flows = moving and -slope * (t[-1] - t[0]) / mean < DECELERATION
-    return bool(flows), mean
+    return (FLOWING if -slope * (t[-1] - t[0]) / mean < DECELERATION else SLOWING), mean
 
 
 def make_hstop_config(angle_deg, height_over_d, base_config=None, launch=None):
@@ -339,12 +394,46 @@ def _base(base_config):
     return RunConfig.from_dict(HSTOP_BASE) if base_config is None else base_config
 
 
-def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, launch=None, progress=False):
-    """Run one trial (or reuse its complete run file) and judge whether the bed flows.
+def observation_chain(config):
+    """The runs a trial of ``config`` goes through while its bed is still slowing.
 
-    The run file is ``run_dir/<name>.h5`` (:func:`granular_slip.campaign.run_name`);
-    a complete file of the same run_id is reused, an interrupted one resumed
-    from its checkpoint.
+    Parameters
+    ----------
+    config : RunConfig
+        A trial's configuration (:func:`make_hstop_config`).
+
+    Returns
+    -------
+    list of RunConfig
+        ``config``, then ``config`` lengthened by one verdict window at a time (run.duration)
+        up to the longest observation (:data:`MAX_OBSERVATION`, or after a launch
+        :data:`MAX_OBSERVATION_AFTER_LAUNCH`); just ``config`` when it observes that long already.
+
+    Raises
+    ------
+    ValueError
+        When run.averaging_window is longer than the verdict's window: a run is lengthened only
+        by at least its averaging window (its new window starts after the state it continues).
+    """
+    window = _verdict_window(config)
+    if config.run.averaging_window > window:
+        raise ValueError(f"h_stop trial: run.averaging_window = {config.run.averaging_window!r} s is out of range: "
+                         f"must be at most the verdict's window, {window!r} s, by which a slowing bed's run is "
+                         "lengthened")
+    longest = (MAX_OBSERVATION_AFTER_LAUNCH + config.chute.launch_duration if config.chute.launched
+               else MAX_OBSERVATION)
+    count = max(0, math.floor((longest - config.run.duration) / window + 1e-9))
+    return [replace(config, run=replace(config.run, duration=config.run.duration + k * window))
+            for k in range(count + 1)]
+
+
+def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, launch=None, progress=False):
+    """Run one trial (or reuse its run file) and judge its bed, observed longer while it is slowing.
+
+    The run file is ``run_dir/<name>.h5`` (:func:`granular_slip.campaign.run_name`): a
+    complete file of a configuration of :func:`observation_chain` is reused, an interrupted one
+    resumed from its checkpoint, and a bed still slowing is lengthened from its end state to the
+    next configuration of the chain.
 
     Parameters
     ----------
@@ -357,52 +446,61 @@ def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, laun
 
     Returns
     -------
-    (bool, float, float)
-        The verdict of :func:`flow_verdict`, <v_x> [m/s], and <v_x> over the launch's last
-        :data:`LAUNCH_SAMPLE` [m/s] (NaN without a launch). A trial that stops on a runaway
+    Trial
+        The verdict of :func:`flow_verdict` over :data:`VERDICT_WINDOW` (a launched trial:
+        :data:`VERDICT_WINDOW_AFTER_LAUNCH`) of its last run. A trial that stops on a runaway
         velocity (:class:`~granular_slip.simulation.RunawayVelocity`) after its launch flows, with
-        <v_x> over the last :data:`VERDICT_WINDOW` before it stopped. A launched trial is judged
-        over :data:`VERDICT_WINDOW_AFTER_LAUNCH` instead.
+        <v_x> over the window before it stopped.
 
     Raises
     ------
     RunawayVelocity
         When it stops so during its launch.
     """
-    config = make_hstop_config(angle_deg, height_over_d, base_config, launch)
-    window = VERDICT_WINDOW_AFTER_LAUNCH if config.chute.launched else VERDICT_WINDOW
-    path = Path(run_dir) / f"{run_name(config)}.h5"
+    chain = observation_chain(make_hstop_config(angle_deg, height_over_d, base_config, launch))
+    path = Path(run_dir) / f"{run_name(chain[0])}.h5"
+    k = resume_point(chain, path)
+    resume = k is not None  # None: its saved state is another configuration's, the trial starts over
+    k = k or 0
+    while True:
+        trial = _run_trial(chain[k], path, resume=resume, progress=progress)
+        if trial.verdict != SLOWING or k + 1 == len(chain):
+            return trial
+        k, resume = k + 1, True
+
+
+def _verdict_window(config):
+    """The verdict's window of a trial of ``config`` [s]."""
+    return VERDICT_WINDOW_AFTER_LAUNCH if config.chute.launched else VERDICT_WINDOW
+
+
+def _run_trial(config, path, *, resume, progress):
+    """The Trial of one run of ``config`` at ``path``: its complete file reused, else run (resumed
+    from a saved state with ``resume``)."""
+    c, window = config.chute, _verdict_window(config)
+    start = c.launch_duration if c.launched else 0.0
     done = complete_run(path, config)
     if done is not None:
         series = done.series
     else:
-        run = ChuteRun(config, path, resume=True)
+        run = ChuteRun(config, path, resume=resume)
         try:
             run.execute(progress=progress)
         except RunawayVelocity as exc:  # the bed sped up until a grain outran the time step: it flows
             time, velocity = np.asarray(run.series["time"]), np.asarray(run.series["mean_velocity"])
-            if config.chute.launched and (not time.size or time[-1] <= config.chute.launch_duration):
-                raise RunawayVelocity(f"h_stop trial at {angle_deg:g} deg, H = {height_over_d:g} d: the bed ran "
-                                      f"away during its launch at {config.chute.launch_angle_deg:g} deg; choose a "
+            if c.launched and (not time.size or time[-1] <= c.launch_duration):
+                raise RunawayVelocity(f"h_stop trial at {c.angle_deg:g} deg, H = {c.height:g} d: the bed ran "
+                                      f"away during its launch at {c.launch_angle_deg:g} deg; choose a "
                                       f"gentler or shorter launch ({exc})") from exc
-            flowing = float(np.mean(velocity[time >= time[-1] - window])) if time.size else math.nan
-            return True, flowing, _launch_velocity(config, time, velocity)
+            mean = float(np.mean(velocity[time >= time[-1] - window])) if time.size else math.nan
+            observed = float(time[-1]) - start if time.size else math.nan
+            return Trial(c.angle_deg, c.height, FLOWING, mean, _launch_velocity(config, time, velocity), observed)
         series = {name: np.asarray(values) for name, values in run.series.items()}
-    scale = math.sqrt(config.chute.gravity * config.particles.diameter)
-    flows, velocity = flow_verdict(series["time"], series["mean_velocity"], window=window,
-                                   velocity_scale=scale)
-    return flows, velocity, _launch_velocity(config, series["time"], series["mean_velocity"])
-
-
-def at_rest_velocity(config):
-    """<v_x> [m/s] below which a bed of ``config`` is at rest: FLOW_VELOCITY sqrt(g d), the verdict's bound."""
-    return FLOW_VELOCITY * math.sqrt(config.chute.gravity * config.particles.diameter)
-
-
-def judged_on_deceleration(trial, base_config=None):
-    """Whether ``trial`` was judged stopped while still moving over its verdict's window: slowing, to rest
-    or to a slower flow, rather than at rest (``base_config`` as in :func:`make_hstop_config`)."""
-    return not trial.flowing and trial.mean_velocity > at_rest_velocity(_base(base_config))
+    time, velocity = np.asarray(series["time"]), np.asarray(series["mean_velocity"])
+    verdict, mean = flow_verdict(time, velocity, window=window,
+                                 velocity_scale=math.sqrt(c.gravity * config.particles.diameter))
+    return Trial(c.angle_deg, c.height, verdict, mean, _launch_velocity(config, time, velocity),
+                 config.run.duration - start)
 
 
 def _launch_velocity(config, time, mean_velocity):
@@ -460,9 +558,8 @@ def run_hstop_campaign(angles_deg, *, root, base_config=None, launch=None, jobs=
     """
     root = Path(root)
     Bisection(float(angles_deg[0]), low=low, high=high, resolution=resolution,
-              max_bisections=max_bisections)  # the protocol and the launch are checked before any run starts
-    if launch is not None:
-        make_hstop_config(float(angles_deg[0]), high, base_config, launch)
+              max_bisections=max_bisections)  # the protocol, launch and base are checked before any run starts
+    observation_chain(make_hstop_config(float(angles_deg[0]), high, base_config, launch))
     run_dir, out_dir = root / "runs" / "hstop", root / "processed" / hstop_directory(launch)
     for directory in (run_dir, out_dir):
         directory.mkdir(parents=True, exist_ok=True)
@@ -517,7 +614,7 @@ def write_hstop(directory, points):
     _write_csv(directory / "hstop.csv", HSTOP_COLUMNS,
                [(p.angle_deg, p.low, p.high, p.h_stop) for p in points])
     _write_csv(directory / "trials.csv", TRIAL_COLUMNS,
-               [(t.angle_deg, t.height, t.flowing, t.mean_velocity, t.launch_velocity)
+               [(t.angle_deg, t.height, t.verdict, t.mean_velocity, t.launch_velocity, t.observed)
                 for p in points for t in p.trials])
 
 
@@ -541,6 +638,12 @@ def read_hstop(directory):
     -------
     list of HStopPoint
         With their trials, in file order; [] if ``hstop.csv`` is absent.
+
+    Raises
+    ------
+    ValueError
+        A ``trials.csv`` without the columns of :data:`TRIAL_COLUMNS` (written before the
+        three verdicts: ``granular-slip hstop`` writes it anew, reusing its run files).
     """
     directory = Path(directory)
     if not (directory / "hstop.csv").exists():
@@ -550,9 +653,14 @@ def read_hstop(directory):
     trials = {}
     if (directory / "trials.csv").exists():
         with (directory / "trials.csv").open(newline="") as handle:
-            for row in csv.DictReader(handle):
-                trial = Trial(float(row["angle_deg"]), float(row["height"]), row["flowing"] == "True",
-                              float(row["mean_velocity"]), float(row.get("launch_velocity", math.nan)))
+            reader = csv.DictReader(handle)
+            missing = sorted(set(TRIAL_COLUMNS) - set(reader.fieldnames or ()))
+            if missing:
+                raise ValueError(f"{directory / 'trials.csv'}: no column {', '.join(missing)}; written by an older "
+                                 "version: rerun `granular-slip hstop` on its angles, which reuses the run files")
+            for row in reader:
+                trial = Trial(float(row["angle_deg"]), float(row["height"]), row["verdict"],
+                              *(float(row[key]) for key in ("mean_velocity", "launch_velocity", "observed")))
                 trials.setdefault(trial.angle_deg, []).append(trial)
     return [HStopPoint(float(row["angle_deg"]), float(row["h_stop_low"]), float(row["h_stop_high"]),
                        tuple(trials.get(float(row["angle_deg"]), ()))) for row in rows]

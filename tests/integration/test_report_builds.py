@@ -120,12 +120,17 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
     from granular_slip.analysis.hstop import read_hstop
     assert variables["hstop_from_flow"] in pages["results"]
+    assert variables["hstop_not_firm"] in pages["results"]
+    for label, directory in (("tilted from rest", paths.HSTOP), ("from a flowing bed", paths.HSTOP_FROM_FLOW)):
+        bracketed = [p for p in read_hstop(directory) if p.bracketed]
+        loose = sum(not p.low_is_firm for p in bracketed)
+        assert f"{loose} of {len(bracketed)} {label}" in variables["hstop_not_firm"]
     for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
         assert f"h_stop({generate_variables.number(point.angle_deg)}°)" in variables["hstop_from_flow"]
         for t in point.trials:
             n = generate_variables.number
-            assert (f"{n(t.angle_deg)} {n(t.height)} {n(t.launch_velocity)} {n(t.mean_velocity)} "
-                    f"{'flows' if t.flowing else 'stopped'}") in pages["results"]
+            assert (f"{n(t.angle_deg)} {n(t.height)} {n(t.launch_velocity)} {n(t.observed)} {n(t.mean_velocity)} "
+                    f"{generate_variables.verdict_label(t)}") in pages["results"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()

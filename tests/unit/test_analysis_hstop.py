@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis import hstop as module_under_test
-from granular_slip.analysis.hstop import (HSTOP_BASE, LAUNCH_SAMPLE, OBSERVATION_AFTER_LAUNCH, VERDICT_WINDOW,
-                                          VERDICT_WINDOW_AFTER_LAUNCH,
-                                          Bisection, HStopPoint, Trial, fit_hstop, fit_hstop_asymptote, flow_verdict,
-                                          hstop_directory, judged_on_deceleration,
+from granular_slip.analysis.hstop import (AT_REST, FLOWING, HSTOP_BASE, LAUNCH_SAMPLE, MAX_OBSERVATION,
+                                          MAX_OBSERVATION_AFTER_LAUNCH, OBSERVATION_AFTER_LAUNCH, SLOWING,
+                                          VERDICT_WINDOW, VERDICT_WINDOW_AFTER_LAUNCH, Bisection, HStopPoint, Trial,
+                                          fit_hstop, fit_hstop_asymptote, flow_verdict, hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
-                                          read_hstop, run_hstop_campaign, write_hstop)
+                                          observation_chain, read_hstop, run_hstop_campaign, write_hstop)
 from granular_slip.campaign import run_name
 from granular_slip.config import RunConfig
 from granular_slip.simulation import RunawayVelocity, SimulationError
@@ -28,7 +28,8 @@ class FakeBed:
     def __call__(self, angle_deg, height_over_d):
         self.calls.append((angle_deg, height_over_d))
         flows = height_over_d > hstop_height(angle_deg, THETA1, THETA2, LENGTH)
-        return bool(flows), 0.05 if flows else 0.0, 0.2  # as if launched at 0.2 m/s
+        return Trial(angle_deg, height_over_d, FLOWING if flows else AT_REST, 0.05 if flows else 0.0,
+                     0.2, 6.0)  # as if launched at 0.2 m/s
 
 
 @pytest.mark.parametrize("angle", [23.5, 24.0, 25.0, 26.5, 28.0])
@@ -65,23 +66,26 @@ def test_open_brackets_outside_the_start_interval():
 def test_bisection_refuses_out_of_order_trials():
     search = Bisection(25.0)
     with pytest.raises(ValueError, match="expected a trial at angle 25.0, height 32.0"):
-        search.record(Trial(25.0, 4.0, False, 0.0))
+        search.record(Trial(25.0, 4.0, AT_REST, 0.0))
     with pytest.raises(RuntimeError, match="not over"):
         search.result()
     with pytest.raises(ValueError, match="0 < low < high"):
         Bisection(25.0, low=10.0, high=5.0)
+    with pytest.raises(ValueError, match="verdict must be one of 'flowing', 'at rest', 'slowing'; got True"):
+        Trial(25.0, 4.0, True, 0.0)
 
 
 def test_flow_verdict():
     t = np.linspace(0.0, 2.0, 201)
     scale = 0.1  # sqrt(g d) [m/s]
-    assert flow_verdict(t, np.full_like(t, 0.05), window=0.5, velocity_scale=scale) == (True, pytest.approx(0.05))
-    # too slow: below 0.01 sqrt(g d)
-    assert not flow_verdict(t, np.full_like(t, 0.0009), window=0.5, velocity_scale=scale)[0]
-    # accelerating flows; decelerating by 10 % over the window stops; by 2 % still flows
-    assert flow_verdict(t, 0.05 * (1 + t), window=0.5, velocity_scale=scale)[0]
-    assert not flow_verdict(t, 0.05 * (1 - 0.2 * (t - 1.5)), window=0.5, velocity_scale=scale)[0]
-    assert flow_verdict(t, 0.05 * (1 - 0.04 * (t - 1.5)), window=0.5, velocity_scale=scale)[0]
+    assert flow_verdict(t, np.full_like(t, 0.05), window=0.5, velocity_scale=scale) == (FLOWING, pytest.approx(0.05))
+    # too slow: at most 0.01 sqrt(g d), even while decelerating
+    assert flow_verdict(t, np.full_like(t, 0.0009), window=0.5, velocity_scale=scale)[0] == AT_REST
+    assert flow_verdict(t, 0.0009 * (2 - t), window=0.5, velocity_scale=scale)[0] == AT_REST
+    # accelerating flows; decelerating by 10 % over the window is slowing; by 2 % still flows
+    assert flow_verdict(t, 0.05 * (1 + t), window=0.5, velocity_scale=scale)[0] == FLOWING
+    assert flow_verdict(t, 0.05 * (1 - 0.2 * (t - 1.5)), window=0.5, velocity_scale=scale)[0] == SLOWING
+    assert flow_verdict(t, 0.05 * (1 - 0.04 * (t - 1.5)), window=0.5, velocity_scale=scale)[0] == FLOWING
     with pytest.raises(ValueError, match="fewer than 3 samples"):
         flow_verdict(t, t, window=0.005, velocity_scale=scale)
 
@@ -111,15 +115,18 @@ def test_csv_round_trip(tmp_path):
     write_hstop(tmp_path, points)
     assert (tmp_path / "hstop.csv").read_text().splitlines()[0] == "angle_deg,h_stop_low,h_stop_high,h_stop"
     assert (tmp_path / "trials.csv").read_text().splitlines()[0] == (
-        "angle_deg,height,flowing,mean_velocity,launch_velocity")
+        "angle_deg,height,verdict,mean_velocity,launch_velocity,observed")
     back = read_hstop(tmp_path)
     assert [(p.angle_deg, p.low, p.high, p.trials) for p in back] == [
         (p.angle_deg, p.low, p.high, p.trials) for p in points]
     assert read_hstop(tmp_path / "absent") == []
-    # a trials.csv written before launches has no launch_velocity: NaN
+    # a trials.csv of the two verdicts (a column 'flowing', no 'verdict' nor 'observed') is refused by name
     lines = (tmp_path / "trials.csv").read_text().splitlines()
-    (tmp_path / "trials.csv").write_text("\n".join(line.rsplit(",", 1)[0] for line in lines) + "\n")
-    assert all(math.isnan(t.launch_velocity) for p in read_hstop(tmp_path) for t in p.trials)
+    old = ["angle_deg,height,flowing,mean_velocity,launch_velocity"] + [
+        ",".join([*line.split(",")[:2], "False", *line.split(",")[3:5]]) for line in lines[1:]]
+    (tmp_path / "trials.csv").write_text("\n".join(old) + "\n")
+    with pytest.raises(ValueError, match="trials.csv: no column observed, verdict; written by an older version"):
+        read_hstop(tmp_path)
 
 
 def test_a_campaign_at_some_angles_keeps_the_others():
@@ -133,16 +140,19 @@ def test_a_campaign_at_some_angles_keeps_the_others():
     assert merge_points(first, []) == first
 
 
-def test_a_stop_judged_on_deceleration_is_a_bed_still_moving():
-    # the verdict's bound at d = 1 mm, g = 9.81 m/s2: 0.01 sqrt(g d) = 0.00099 m/s
-    assert judged_on_deceleration(Trial(28.0, 21.5, False, 0.34))
-    assert not judged_on_deceleration(Trial(28.0, 21.5, False, 0.0005))
-    assert not judged_on_deceleration(Trial(28.0, 25.0, True, 0.5))
+def test_a_lower_end_still_slowing_is_not_firm():
+    flows, slowing, at_rest = Trial(28.0, 25.0, FLOWING, 0.5), Trial(28.0, 21.5, SLOWING, 0.34), \
+        Trial(28.0, 18.0, AT_REST, 0.0)
+    assert flows.flowing and not slowing.flowing and not at_rest.flowing  # the bisection counts slowing stopped
+    assert not HStopPoint(28.0, 21.5, 25.0, (flows, at_rest, slowing)).low_is_firm
+    assert HStopPoint(28.0, 18.0, 21.5, (flows, at_rest, slowing)).low_is_firm
+    assert HStopPoint(28.0, 0.0, 4.0, (Trial(28.0, 4.0, FLOWING, 0.1),)).low_is_firm
 
 
 def measured_by_fake(angle_deg, base_toml, run_dir, launch, protocol):
     """Stands in for _measure_angle in the campaign's worker processes (forked: they see the patch)."""
-    return HStopPoint(angle_deg, 10.0, 12.0, (Trial(angle_deg, 12.0, True, 0.3), Trial(angle_deg, 10.0, False, 0.0)))
+    return HStopPoint(angle_deg, 10.0, 12.0, (Trial(angle_deg, 12.0, FLOWING, 0.3),
+                                              Trial(angle_deg, 10.0, AT_REST, 0.0)))
 
 
 def test_the_campaign_writes_its_angles_beside_those_already_measured(monkeypatch, tmp_path):
@@ -229,10 +239,10 @@ def test_a_dip_at_the_end_of_a_starting_flow_is_no_stop():
     # second the dip reads as a stop, over the verdict's window (1 s) the flow reads as flowing
     t = np.linspace(0.0, 2.0, 201)
     v = 0.14 + 0.02 * t - 0.025 * np.clip(t - 1.7, 0.0, None) / 0.3
-    assert not flow_verdict(t, v, window=0.5, velocity_scale=0.1)[0]
-    assert flow_verdict(t, v, window=VERDICT_WINDOW, velocity_scale=0.1)[0]
-    # a bed on its way to rest still stops
-    assert not flow_verdict(t, 0.1 * np.exp(-t / 0.5), window=VERDICT_WINDOW, velocity_scale=0.1)[0]
+    assert flow_verdict(t, v, window=0.5, velocity_scale=0.1)[0] == SLOWING
+    assert flow_verdict(t, v, window=VERDICT_WINDOW, velocity_scale=0.1)[0] == FLOWING
+    # a bed on its way to rest is slowing
+    assert flow_verdict(t, 0.1 * np.exp(-t / 0.5), window=VERDICT_WINDOW, velocity_scale=0.1)[0] == SLOWING
 
 
 def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
@@ -246,16 +256,17 @@ def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
             raise RunawayVelocity("runaway velocity at step 9 (t = 1.5 s) for bodies 7: moved more than 0.25 d_min")
 
     monkeypatch.setattr(module_under_test, "ChuteRun", RunningAway)
-    flows, velocity, launch_velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path)
+    trial = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path)
     last = RunningAway(None, None, None).series
-    assert flows and velocity == pytest.approx(np.mean(last["mean_velocity"][last["time"] >= 1.5 - VERDICT_WINDOW]))
-    assert math.isnan(launch_velocity)
+    assert trial.verdict == FLOWING and trial.observed == pytest.approx(1.5)
+    assert trial.mean_velocity == pytest.approx(np.mean(last["mean_velocity"][last["time"] >= 1.5 - VERDICT_WINDOW]))
+    assert math.isnan(trial.launch_velocity)
     # launched for 1 s: the runaway at 1.5 s is after the launch, so the bed flows, and it was
     # flowing at the end of its launch (the samples of its last LAUNCH_SAMPLE)
-    flows, velocity, launch_velocity = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path,
-                                                                         launch=(35.0, 1.0))
+    trial = module_under_test.run_hstop_point(32.0, 32.0, run_dir=tmp_path, launch=(35.0, 1.0))
     at_launch_end = (last["time"] <= 1.0 + 1e-9) & (last["time"] > 1.0 - LAUNCH_SAMPLE)
-    assert flows and launch_velocity == pytest.approx(np.mean(last["mean_velocity"][at_launch_end]))
+    assert trial.flowing and trial.launch_velocity == pytest.approx(np.mean(last["mean_velocity"][at_launch_end]))
+    assert trial.observed == pytest.approx(0.5)
     assert np.count_nonzero(at_launch_end) == 10
     # launched for 1.5 s or more, the runaway is in the launch: the trial is not judged
     with pytest.raises(RunawayVelocity, match="during its launch at 35 deg"):
@@ -276,10 +287,10 @@ def test_a_launched_trial_is_judged_over_its_longer_window(monkeypatch, tmp_path
 
     monkeypatch.setattr(module_under_test, "ChuteRun", Fluctuating)
     assert VERDICT_WINDOW_AFTER_LAUNCH == 2 * VERDICT_WINDOW
-    # over 1 s it loses 10 %, a stop; over 2 s (a whole period) it does not slow: a flow
-    assert not module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path)[0]
-    flows, velocity, _ = module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path, launch=(30.0, 1.0))
-    assert flows and velocity == pytest.approx(0.5, rel=1e-3)
+    # over 1 s it loses 10 %, slowing; over 2 s (a whole period) it does not slow: a flow
+    assert module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path).verdict == SLOWING
+    trial = module_under_test.run_hstop_point(28.0, 25.0, run_dir=tmp_path, launch=(30.0, 1.0))
+    assert trial.verdict == FLOWING and trial.mean_velocity == pytest.approx(0.5, rel=1e-3)
 
 
 def test_a_trial_whose_state_breaks_is_not_judged(monkeypatch, tmp_path):
@@ -293,3 +304,52 @@ def test_a_trial_whose_state_breaks_is_not_judged(monkeypatch, tmp_path):
     monkeypatch.setattr(module_under_test, "ChuteRun", Broken)
     with pytest.raises(SimulationError, match="non-finite"):
         module_under_test.run_hstop_point(30.0, 10.0, run_dir=tmp_path)
+
+
+def test_the_observation_chain_lengthens_one_window_at_a_time_to_the_longest_observation():
+    plain = observation_chain(make_hstop_config(27.0, 12.5))
+    assert [c.run.duration for c in plain] == [2.0, 3.0, 4.0, 5.0, MAX_OBSERVATION]
+    launched = observation_chain(make_hstop_config(27.0, 12.5, launch=(30.0, 1.0)))
+    assert [c.run.duration for c in launched] == [7.0, 9.0, 11.0, 1.0 + MAX_OBSERVATION_AFTER_LAUNCH]
+    # the same run continued: only the duration differs, the averaging window stays
+    assert {(c.chute, c.particles, c.run.averaging_window) for c in launched} == {
+        (launched[0].chute, launched[0].particles, launched[0].run.averaging_window)}
+    longer = RunConfig.from_dict({**HSTOP_BASE, "run": {**HSTOP_BASE["run"], "duration": 8.0}})
+    assert [c.run.duration for c in observation_chain(make_hstop_config(27.0, 12.5, longer))] == [8.0]
+
+
+class Decelerating:
+    """Stands in for ChuteRun: the bed's velocity history v(t), sampled every 0.01 s up to the
+    configuration's duration; records the durations run and their resume flags."""
+
+    history = None
+    calls = []
+
+    def __init__(self, config, path, resume):
+        Decelerating.calls.append((config.run.duration, resume))
+        t = np.arange(1, round(config.run.duration / 0.01) + 1) * 0.01
+        self.series = {"time": t, "mean_velocity": Decelerating.history(t)}
+
+    def execute(self, progress):
+        pass
+
+
+@pytest.mark.parametrize("history, verdict, observed", [
+    # to rest at 3.5 s: slowing over [1, 2], [2, 3] and [3, 4] s (0.007 m/s > 0.00099), at rest over [4, 5]
+    (lambda t: 0.2 * np.clip(1 - t / 3.5, 0.0, None), AT_REST, 5.0),
+    # to a slower steady flow: slowing over [1, 2] s, losing 3 % over [2, 3]: flowing
+    (lambda t: 0.1 + 0.2 * np.exp(-t / 0.5), FLOWING, 3.0),
+    # slowing all along: still slowing when the longest observation ends, counted stopped
+    (lambda t: 0.3 * np.exp(-t / 3.0), SLOWING, MAX_OBSERVATION),
+])
+def test_a_bed_still_slowing_is_observed_longer(monkeypatch, tmp_path, history, verdict, observed):
+    monkeypatch.setattr(module_under_test, "ChuteRun", Decelerating)
+    monkeypatch.setattr(Decelerating, "history", staticmethod(history))
+    monkeypatch.setattr(Decelerating, "calls", [])
+    trial = module_under_test.run_hstop_point(28.0, 12.0, run_dir=tmp_path)
+    assert (trial.verdict, trial.observed) == (verdict, observed)
+    assert trial.flowing == (verdict == FLOWING)
+    # one run per window: 2 s, then lengthened (resumed) one second at a time
+    assert Decelerating.calls == [(d, True) for d in np.arange(2.0, observed + 0.5, 1.0)]
+    t = np.arange(1, round(observed / 0.01) + 1) * 0.01
+    assert trial.mean_velocity == pytest.approx(np.mean(history(t)[t >= observed - VERDICT_WINDOW - 1e-9]))
