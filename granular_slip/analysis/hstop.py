@@ -29,9 +29,11 @@ mass-averaged velocity <v_x>(t) gets one of three verdicts (:func:`flow_verdict`
   :mod:`granular_slip.analysis.steady`;
 * **flowing** (:data:`FLOWING`): it moves and is not decelerating: the
   least-squares slope a of v_x(t) over the window of duration T satisfies
-  ``-a T / <v_x> < 0.05``, the velocity-drift bound of a steady run. A bed that
-  accelerates (a > 0) flows;
-* **slowing** (:data:`SLOWING`): it moves and loses 5 % or more over the window.
+  ``-a T / <v_x> < 0.05``, the velocity-drift bound of a steady run, and <v_x>
+  over the window is not 15 % or more below that over the window before it
+  (:data:`WINDOW_LOSS`: a slowing bed may look steady within one window). A bed
+  that accelerates (a > 0) flows;
+* **slowing** (:data:`SLOWING`): it moves and fails either test.
 
 A slowing bed may come to rest or settle into a slower flow, so it is observed
 longer, one window at a time (the run lengthened from its end state, bit for
@@ -100,6 +102,13 @@ LOW, HIGH, RESOLUTION, MAX_BISECTIONS = 4.0, 32.0, 2.0, 5
 FLOW_VELOCITY = 0.01
 #: ... and its relative velocity loss over the window, -a T / <v_x>, is below this.
 DECELERATION = VELOCITY_DRIFT
+#: ... and <v_x> over the window is not below <v_x> over the window before it by this fraction or more.
+#: Within one window a bed slowing from seconds of flow may read as steady for a fluctuation: the
+#: 27 deg 19.75 d bed launched at 0.43 m/s ran at 0.16 then 0.11 m/s over two 2 s windows (34 % lost)
+#: with a flat slope over the last. Between the two last windows of the launched beds of
+#: data/README.md flowing steadily (0.26-0.73 m/s) the loss is -5.8 to +6.1 % (the fluctuation of
+#: the 20 d cell), that of the beds slowing 28-34 %: 15 % lies between. Chosen on these trials.
+WINDOW_LOSS = 0.15
 #: Final part of a trial's velocity series the verdict judges [s]. Half a second judged a bed that
 #: sped up from 0.14 to 0.18 m/s over its observation (29 deg, H = 12.75 d) stopped, for a dip of
 #: its last 0.3 s; over 1 s a fluctuation of a flowing bed no longer reads as a stop, while a bed
@@ -333,7 +342,9 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     -------
     verdict : str
         :data:`AT_REST` when <v_x> <= FLOW_VELOCITY sqrt(g d); else :data:`FLOWING` when
-        -a T / <v_x> < DECELERATION (a the least-squares slope, T the window's span), else
+        -a T / <v_x> < DECELERATION (a the least-squares slope, T the window's span) and
+        <v_x> > (1 - WINDOW_LOSS) <v_x>_before, the mean over the window before (when the
+        series covers it, to within one sampling interval, with >= 3 samples), else
         :data:`SLOWING`.
     mean_velocity : float
         <v_x> over the window [m/s].
@@ -349,6 +360,8 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     'slowing'
     >>> flow_verdict(t, 0 * t, window=0.5, velocity_scale=0.1)[0]
     'at rest'
+    >>> flow_verdict(t, np.where(t < 0.45, 0.2, 0.1), window=0.5, velocity_scale=0.1)[0]  # halved, then steady
+    'slowing'
     """
     time, velocity = np.asarray(time, dtype=np.float64), np.asarray(mean_velocity, dtype=np.float64)
     last = time >= time[-1] - window * (1 + 1e-9)
@@ -359,7 +372,12 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     if not mean > FLOW_VELOCITY * velocity_scale:
         return AT_REST, mean
     slope = float(np.polyfit(t, v, 1)[0])
-    return (FLOWING if -slope * (t[-1] - t[0]) / mean < DECELERATION else SLOWING), mean
+    start = time[-1] - 2 * window * (1 + 1e-9)
+    before = (time >= start) & ~last
+    # the window before counts when the series covers it, to within one sampling interval
+    covered = time[0] - (time[1] - time[0]) <= start and np.count_nonzero(before) >= 3
+    kept = not covered or mean > (1.0 - WINDOW_LOSS) * float(np.mean(velocity[before]))
+    return (FLOWING if kept and -slope * (t[-1] - t[0]) / mean < DECELERATION else SLOWING), mean
 
 
 def make_hstop_config(angle_deg, height_over_d, base_config=None, launch=None):

@@ -8,7 +8,8 @@ import pytest
 from granular_slip.analysis import hstop as module_under_test
 from granular_slip.analysis.hstop import (AT_REST, FLOWING, HSTOP_BASE, LAUNCH_SAMPLE, MAX_OBSERVATION,
                                           MAX_OBSERVATION_AFTER_LAUNCH, OBSERVATION_AFTER_LAUNCH, SLOWING,
-                                          VERDICT_WINDOW, VERDICT_WINDOW_AFTER_LAUNCH, Bisection, HStopPoint, Trial,
+                                          VERDICT_WINDOW, VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, Bisection,
+                                          HStopPoint, Trial,
                                           fit_hstop, fit_hstop_asymptote, flow_verdict, hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
                                           observation_chain, read_hstop, run_hstop_campaign, write_hstop)
@@ -86,6 +87,17 @@ def test_flow_verdict():
     assert flow_verdict(t, 0.05 * (1 + t), window=0.5, velocity_scale=scale)[0] == FLOWING
     assert flow_verdict(t, 0.05 * (1 - 0.2 * (t - 1.5)), window=0.5, velocity_scale=scale)[0] == SLOWING
     assert flow_verdict(t, 0.05 * (1 - 0.04 * (t - 1.5)), window=0.5, velocity_scale=scale)[0] == FLOWING
+    # flat within the window but a third below the window before (the 27 deg 19.75 d bed): slowing;
+    # 6 % below, the fluctuation of a steady flow in the 20 d cell: flowing
+    step_down = lambda loss: np.where(t < 1.0, 0.16, 0.16 * (1 - loss))  # noqa: E731
+    assert flow_verdict(t, step_down(0.34), window=1.0, velocity_scale=scale)[0] == SLOWING
+    assert flow_verdict(t, step_down(WINDOW_LOSS + 0.01), window=1.0, velocity_scale=scale)[0] == SLOWING
+    assert flow_verdict(t, step_down(0.06), window=1.0, velocity_scale=scale)[0] == FLOWING
+    # a series shorter than two windows is judged on its slope alone
+    early_step = np.where(t < 0.45, 0.16, 0.16 * (1 - 0.34))
+    assert flow_verdict(t, early_step, window=1.5, velocity_scale=scale)[0] == FLOWING
+    # covered by [0, 2] with its first sample at 0: two windows of 1 s, the step in the first
+    assert flow_verdict(t, np.where(t < 0.45, 0.16, 0.16 * (1 - 0.34)), window=1.0, velocity_scale=scale)[0] == SLOWING
     with pytest.raises(ValueError, match="fewer than 3 samples"):
         flow_verdict(t, t, window=0.005, velocity_scale=scale)
 
