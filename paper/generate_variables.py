@@ -31,7 +31,7 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
                                           MAX_BISECTIONS, MAX_OBSERVATION, MAX_OBSERVATION_AFTER_LAUNCH,
                                           OBSERVATION_AFTER_LAUNCH, RESOLUTION, SLOWING, VERDICT_WINDOW,
-                                          VERDICT_WINDOW_AFTER_LAUNCH, far_above_length, fit_hstop,
+                                          VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, far_above_length, fit_hstop,
                                           fit_hstop_asymptote, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
@@ -338,6 +338,7 @@ def _criteria_variables(preset):
     return {"steady_velocity_drift": percent(bound), "steady_energy_drift": percent(2 * bound),
             "steady_momentum_balance": percent(steady_state.MOMENTUM_BALANCE),
             "flow_velocity": number(FLOW_VELOCITY), "hstop_deceleration": percent(DECELERATION),
+            "hstop_window_loss": percent(WINDOW_LOSS),
             "confidence": percent(CONFIDENCE),
             "n_bootstrap": str(inspect.signature(fit_table).parameters["n_bootstrap"].default)}
 
@@ -530,12 +531,14 @@ def _lower_ends_not_firm(protocols):
         if not bracketed:
             continue
         counts.append(f"{len(loose)} of {len(bracketed)} {label}")
-        if loose:
-            observed = [t.observed for p in loose for t in p.trials if t.height == p.low]
-            span = (number(min(observed)) if min(observed) == max(observed)
-                    else f"{number(min(observed))}–{number(max(observed))}")
-            counts[-1] += (f" ({', '.join(f'{number(p.angle_deg)}°' for p in loose)}; observed {span} s"
-                           + (", measured before beds were observed longer)" if max(observed) < longest else ")"))
+        groups = {}  # observation [s] of the lower-end bed -> the angles
+        for p in loose:
+            groups.setdefault(next(t.observed for t in p.trials if t.height == p.low), []).append(p.angle_deg)
+        if groups:
+            counts[-1] += " (" + "; ".join(
+                f"{', '.join(f'{number(a)}°' for a in angles)} observed {number(observed)} s"
+                + (", measured before beds were observed longer" if observed < longest else "")
+                for observed, angles in groups.items()) + ")"
     return ("A bed that is still moving and slowing at the end of its observation is observed longer, up to "
             f"{number(MAX_OBSERVATION)} s tilted from rest and {number(MAX_OBSERVATION_AFTER_LAUNCH)} s after a "
             "launch; one still slowing then is counted stopped, and a bracket's lower end set by such a bed is not "
