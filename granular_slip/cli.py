@@ -11,7 +11,7 @@
     granular-slip carry {pack,unpack} PRESET [--data DIR]
     granular-slip fit [--preset NAME] [--data DIR] [--json]
     granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
-    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--max-bisections N]
+    granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--max-bisections N] [--low H] [--high H]
                         [--launch-angle DEG [--launch-duration S]]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
@@ -285,13 +285,14 @@ def _replicas(args):
 
 
 def _hstop(args):
-    from granular_slip.analysis.hstop import LAUNCH, MAX_BISECTIONS, hstop_directory, run_hstop_campaign
+    from granular_slip.analysis.hstop import HIGH, LAUNCH, LOW, MAX_BISECTIONS, hstop_directory, run_hstop_campaign
 
     if args.launch_angle is None and args.launch_duration is not None:
         raise CommandError("hstop: --launch-duration needs --launch-angle", 2)
     duration = LAUNCH[1] if args.launch_duration is None else args.launch_duration
     launch = None if args.launch_angle is None else (args.launch_angle, duration)
     run_hstop_campaign(args.angles, root=args.data, launch=launch, jobs=args.jobs, progress=args.progress,
+                       low=LOW if args.low is None else args.low, high=HIGH if args.high is None else args.high,
                        max_bisections=MAX_BISECTIONS if args.max_bisections is None else args.max_bisections)
     print(f"h_stop written to {Path(args.data) / 'processed' / hstop_directory(launch)}")
 
@@ -381,6 +382,11 @@ def build_parser():
     hstop.add_argument("--max-bisections", type=int, metavar="N",
                        help="midpoints tried at most per angle, each halving the bracket (default: "
                             "analysis.hstop.MAX_BISECTIONS, 5, which the 2 d resolution stops at 4)")
+    hstop.add_argument("--low", type=float, metavar="H",
+                       help="lower end of the start bracket, H / d (default: analysis.hstop.LOW, 4)")
+    hstop.add_argument("--high", type=float, metavar="H",
+                       help="upper end of the start bracket, tried first, H / d (default: analysis.hstop.HIGH, 32; "
+                            "above a bed found stopped at 32 d: --low 32 --high 48)")
     hstop.add_argument("--launch-angle", type=float, metavar="DEG",
                        help="stopping protocol: set each bed flowing at this angle first [deg]")
     hstop.add_argument("--launch-duration", type=float, metavar="S",

@@ -107,6 +107,8 @@ def test_version(capsys):
     (["--launch-angle", "30", "--launch-duration", "1e-6"], ("chute.launch_duration = 1e-06", ">= the time step")),
     (["--launch-duration", "1"], ("--launch-duration needs --launch-angle",)),
     (["--max-bisections", "-1"], ("max_bisections must be an integer >= 0, got -1",)),
+    (["--low", "32", "--high", "32"], ("need 0 < low < high (diameters), got low=32.0, high=32.0",)),
+    (["--high", "inf"], ("need 0 < low < high (diameters), got low=4.0, high=inf",)),
 ])
 def test_a_bad_launch_of_hstop_is_rejected_before_any_run(capsys, tmp_path, options, fragments):
     # (the observation is added to the launch, so the window always follows it)
