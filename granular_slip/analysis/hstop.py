@@ -127,9 +127,10 @@ FLOWING, AT_REST, SLOWING = "flowing", "at rest", "slowing"
 #: moving at 0.012-0.15 m/s after 2 s, each the lower end of its angle's bracket.
 MAX_OBSERVATION = 6.0
 #: Longest observation of a bed still slowing after its launch [s]: twice OBSERVATION_AFTER_LAUNCH.
-#: After 6 s the 26 deg 32 d bed was losing about 0.05 m/s per second at 0.15-0.2 m/s, so that it comes
-#: to rest within some 4 s more if it keeps slowing so; the 28 deg 21.5 d bed ran at 0.31-0.37 m/s
-#: from 2 to 7 s, and 6 s more tell a slower steady flow from a slow stop.
+#: After 6 s the 26 deg 32 d bed was losing about 0.05 m/s per second at 0.15-0.2 m/s, so that it would
+#: come to rest within some 4 s more if it kept slowing so. Observed longer, beds near theta1 did not
+#: all go on slowing: at 27 deg the 21.5 d bed slowed to 0.09 m/s at 7-9 s of flow (launch included), then sped
+#: up to 0.15 m/s at 10 s; at 28 deg the 18 d bed settled at 0.22-0.27 m/s (data/README.md).
 MAX_OBSERVATION_AFTER_LAUNCH = 12.0
 #: Final part of a launch over which a trial's launch_velocity is averaged [s].
 LAUNCH_SAMPLE = 0.1
