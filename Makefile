@@ -54,6 +54,7 @@ hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2
 
 # the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed 6 s on its chute
+# (up to 12 s while it is still slowing)
 hstop-from-flow: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 27 26 28 --launch-angle 30 --jobs 2
 

@@ -41,8 +41,8 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT, is_steady
-from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UNITS, checkpoint_path, resume_point,
-                                     run_chute, saved_flow_time)
+from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UNITS, checkpoint_path, lengthened,
+                                     resume_point, run_chute, saved_flow_time)
 from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
@@ -354,19 +354,6 @@ def _recorded(out_dir, name, config, max_extensions):
     return False
 
 
-def lengthened(config, windows):
-    """``config`` with its flow longer by ``windows`` averaging windows (run.duration), its
-    window unchanged: the same run continued, averaged over its last window.
-
-    Returns
-    -------
-    RunConfig
-    """
-    data = config.to_dict()
-    run = data["run"]
-    return RunConfig.from_dict({**data, "run": {**run, "duration": run["duration"] + windows * run["averaging_window"]}})
-
-
 def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_extensions):
     """Worker: run one configuration to completion, lengthened one averaging window at a time
     while it flows unsteadily (up to ``max_extensions`` windows); returns its summary without
@@ -374,7 +361,7 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
     when the simulation failed, or None when another campaign process is running
     it or has finished it."""
     config = RunConfig.from_toml(config_toml)
-    chain = [lengthened(config, k) for k in range(max_extensions + 1)]
+    chain = [lengthened(config, k * config.run.averaging_window) for k in range(max_extensions + 1)]
     with exclusive(f"{run_path}.lock", wait=False) as acquired:
         if not acquired or _recorded(out_dir, name, config, max_extensions):
             return None

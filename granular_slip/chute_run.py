@@ -45,6 +45,7 @@ cost of the steps so far: ``steps``, ``unconverged_steps``, ``iterations_mean``.
 import math
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -387,6 +388,23 @@ def saved_flow_time(state, dt):
 def checkpoint_path(path):
     """The checkpoint ``<path>.checkpoint`` beside the run file ``path``."""
     return Path(str(path) + ".checkpoint")
+
+
+def lengthened(config, seconds):
+    """``config`` with its flow ``seconds`` longer (run.duration), all else unchanged: the same
+    run continued, averaged over its last window (:func:`resume_point` finds where it continues).
+
+    Parameters
+    ----------
+    config : RunConfig
+    seconds : float
+        Added flow time [s] >= 0.
+
+    Returns
+    -------
+    RunConfig
+    """
+    return replace(config, run=replace(config.run, duration=config.run.duration + seconds))
 
 
 def resume_point(chain, path):

@@ -90,7 +90,7 @@ from tqdm import tqdm
 
 from granular_slip.analysis.steady import VELOCITY_DRIFT
 from granular_slip.campaign import exclusive, launch_tag, run_name
-from granular_slip.chute_run import ChuteRun, complete_run, resume_point
+from granular_slip.chute_run import ChuteRun, complete_run, lengthened, resume_point
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
 from granular_slip.presets import SOLVER_PRESETS
@@ -442,8 +442,7 @@ def observation_chain(config):
     longest = (MAX_OBSERVATION_AFTER_LAUNCH + config.chute.launch_duration if config.chute.launched
                else MAX_OBSERVATION)
     count = max(0, math.floor((longest - config.run.duration) / window + 1e-9))
-    return [replace(config, run=replace(config.run, duration=config.run.duration + k * window))
-            for k in range(count + 1)]
+    return [lengthened(config, k * window) for k in range(count + 1)]
 
 
 def run_hstop_point(angle_deg, height_over_d, *, run_dir, base_config=None, launch=None, progress=False):

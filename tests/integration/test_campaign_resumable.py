@@ -13,6 +13,7 @@ from granular_slip import campaign
 from granular_slip.analysis import steady
 from granular_slip.analysis.steady import is_steady
 from granular_slip.campaign import PRESETS, Preset, read_rows, run_campaign
+from granular_slip.chute_run import lengthened
 
 TINY = Preset(
     description="two small chutes for the tests",
@@ -128,7 +129,8 @@ def test_an_unsteady_run_is_lengthened_window_by_window_and_ends_like_the_longer
     assert all(row["steady"] or _window_extensions(row, longer) == 2 for row in rows)
     assert any(_window_extensions(row, longer) > 0 for row in rows)
     for row in rows:  # the same numbers as a run of the lengthened configuration from the start
-        config = campaign.lengthened(campaign.preset_configs("longer")[row["name"]], _window_extensions(row, longer))
+        config = campaign.preset_configs("longer")[row["name"]]
+        config = lengthened(config, _window_extensions(row, longer) * config.run.averaging_window)
         summary = campaign.run_chute(config, str(tmp_path / "direct.h5"))
         for column in ("duration", "slip_number", "velocity_drift", "mu_w", "steps"):
             assert row[column] == summary[column], column

@@ -10,8 +10,7 @@ import pytest
 from _chute_configs import write_config
 from _interrupt import die_when
 
-from granular_slip.campaign import lengthened
-from granular_slip.chute_run import PROFILE_UNITS, ChuteRun, checkpoint_path, run_chute, summarize_run_file
+from granular_slip.chute_run import PROFILE_UNITS, ChuteRun, checkpoint_path, lengthened, run_chute, summarize_run_file
 from granular_slip.config import ConfigError, load_config
 from granular_slip.io.runfile import load_run
 
@@ -100,7 +99,7 @@ def test_a_crashed_run_resumes_bit_for_bit(pair, tmp_path):
 
 def test_a_complete_run_lengthens_bit_for_bit(pair, tmp_path):
     (_, _, _), (config, _, _) = pair
-    longer = lengthened(config, 1)
+    longer = lengthened(config, config.run.averaging_window)
     straight = tmp_path / "straight.h5"
     run_chute(longer, straight, progress=False)
     path = tmp_path / "lengthened.h5"
