@@ -4,9 +4,10 @@ Reads data/processed/hstop/hstop.csv and trials.csv (granular_slip.analysis.hsto
 writes figures/out/fig1_hstop.png and .pdf. Bars: the final bisection bracket,
 point at its midpoint; triangles: angles whose bracket stayed open (h_stop
 beyond the start interval); small symbols: every trial (dot flowed, cross
-stopped); line: the fitted law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L).
+stopped); line: the law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L) fitted to the
+brackets (its h >> L form tan theta1 + c / h when every point lies there).
 In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the stopping
-protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), which the fit does not use.
+protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), with its own fit (dashed).
 The footer counts, for each protocol, the bracket lower ends set by a bed still slowing when its
 observation ended (not firm: it might have settled into a slower flow).
 Without h_stop data the script says so and writes nothing.
@@ -18,8 +19,7 @@ import numpy as np
 
 import common
 import paths
-from granular_slip.analysis.hstop import (far_above_length, fit_hstop, fit_hstop_asymptote, hstop_height,
-                                          read_hstop)
+from granular_slip.analysis.hstop import fit_brackets, hstop_height, read_hstop
 
 STEM = "fig1_hstop"
 
@@ -30,7 +30,7 @@ def main():
         print(f"{STEM}: no h_stop data yet ({paths.HSTOP_CSV.relative_to(paths.ROOT)} is missing): run the h_stop "
               "protocol (granular_slip.analysis.hstop.run_hstop_campaign) first; no figure written")
         return 0
-    figure = common.new_figure()
+    figure = common.new_figure(height=3.2)
     axis = figure.subplots()
     trials = [t for p in points for t in p.trials]
     flowed = np.array([(t.angle_deg, t.height) for t in trials if t.flowing]).reshape(-1, 2)
@@ -42,21 +42,24 @@ def main():
         angles = np.array([p.angle_deg for p in bracketed])
         mids = np.array([p.h_stop for p in bracketed])
         spans = np.array([[p.h_stop - p.low for p in bracketed], [p.high - p.h_stop for p in bracketed]])
-        axis.errorbar(angles, mids, yerr=spans, fmt="o", color="black", capsize=2, label=r"$h_{stop}$ (bracket)")
-    for above, marker, label in ((True, "^", r"$h_{stop}$ above the start bracket"),
-                                 (False, "v", r"$h_{stop}$ below the start bracket")):
+        axis.errorbar(angles, mids, yerr=spans, fmt="o", color="black", capsize=2, label=r"$h_{stop}$ from rest")
+    for above, marker, label in ((True, "^", r"$h_{stop}$ above bracket"),
+                                 (False, "v", r"$h_{stop}$ below bracket")):
         open_points = [p for p in points if not p.bracketed and math.isinf(p.high) == above]
         if open_points:
             axis.plot([p.angle_deg for p in open_points], [p.low if above else p.high for p in open_points],
                       marker, color="black", mfc="none", linestyle="none", label=label)
+    note = _draw_fit(axis, points, "from rest", dict(color="C0", linestyle="-"))
     from_flow = read_hstop(paths.HSTOP_FROM_FLOW)
-    flow_note = _draw_from_flow(axis, from_flow) if from_flow else ""
-    note = _draw_fit(axis, bracketed) + flow_note
+    if from_flow:
+        note += "; " + _draw_fit(axis, from_flow, "from flow", dict(color="C1", linestyle="--"))
+        note += _draw_from_flow(axis, from_flow)
     axis.set_xlabel(r"$\theta$ [deg]")
     axis.set_ylabel(r"$h_{stop} / d_p$")
-    axis.set_ylim(0, 1.1 * max(t.height for p in points + from_flow for t in p.trials))
-    axis.legend(loc="upper right")
-    common.footer(figure, f"h_stop protocol: {len(points)} angles, {len(trials)} runs; {note}"
+    # room above the trials for the legend, in two columns
+    axis.set_ylim(0, 1.7 * max(t.height for p in points + from_flow for t in p.trials))
+    axis.legend(loc="upper center", ncol=2, fontsize="x-small", columnspacing=0.8, handlelength=1.6)
+    common.footer(figure, f"{len(points)} angles, {len(trials)} runs tilted from rest. Fits, {note}"
                           f"{_not_firm_note('tilted from rest', bracketed)}")
     common.save(figure, STEM)
     return 0
@@ -66,7 +69,7 @@ def _draw_from_flow(axis, points):
     """The stopping protocol's brackets, beside the start protocol's (slightly to the right); returns the
     footer's note on their lower ends."""
     shift = 0.12  # deg: keeps the two protocols' bars apart at the same angle
-    label = r"$h_{stop}$ from a flowing bed"
+    label = r"$h_{stop}$ from flow"
     for p in points:
         if p.bracketed:
             axis.errorbar([p.angle_deg + shift], [p.h_stop], yerr=[[p.h_stop - p.low], [p.high - p.h_stop]], fmt="s",
@@ -86,28 +89,28 @@ def _not_firm_note(label, bracketed):
     return f"; {label}, {loose} of {len(bracketed)} lower ends still slowing (not firm)" if loose else ""
 
 
-def _draw_fit(axis, bracketed):
-    """Draw the fitted law through the bracketed points; returns a note on the fit."""
-    if len(bracketed) < 3:
-        return f"no fit ({len(bracketed)} bracketed angles, 3 needed)"
-    angles, heights = [p.angle_deg for p in bracketed], [p.h_stop for p in bracketed]
+def _draw_fit(axis, points, name, style):
+    """Draw the law fitted to one protocol's brackets (:func:`fit_brackets`), where it was measured;
+    returns the footer's note on the fit, headed by ``name``. ``style``: colour and line of the curve."""
     try:
-        fit = fit_hstop(angles, heights)
+        law = fit_brackets(points)
     except ValueError as exc:
-        return f"no fit: {exc}"
+        return f"{name}: no fit ({exc})"
+    fit, tail = law.fit, law.asymptote
+    angles = [p.angle_deg for p in points if p.bracketed]
     lo = max(fit.theta1_deg + 1e-3, min(angles) - 1.0)
-    hi = min(fit.theta2_deg, max(angles) + 1.0)  # the law where it was measured
+    hi = min(fit.theta2_deg, max(angles) + 1.0)
     theta = np.linspace(lo, hi, 200)
-    if far_above_length(fit, heights):  # only theta1 and c = (tan theta2 - tan theta1) L are fixed
-        tail = fit_hstop_asymptote(angles, heights)
+    if tail is not None:  # every point at h >> L: only theta1 and c = (tan theta2 - tan theta1) L are fixed
         theta = theta[theta > tail.theta1_deg + 1e-3]
-        axis.plot(theta, tail.c / (np.tan(np.radians(theta)) - np.tan(np.radians(tail.theta1_deg))), "-",
-                  color="C0", label=rf"fit $h \gg L$: $\theta_1$={tail.theta1_deg:.1f}°, c={tail.c:.3g} d")
-        return (rf"fit tan θ = tan θ1 + c/h (every point at h ≫ L d), 95 % intervals: "
+        axis.plot(theta, tail.c / (np.tan(np.radians(theta)) - np.tan(np.radians(tail.theta1_deg))), **style,
+                  label=rf"fit, {name}: $\theta_1$={tail.theta1_deg:.1f}°, c={tail.c:.2g} d")
+        return (rf"{name}: tan θ = tan θ1 + c/h (L not fixed: {law.why_asymptote}), 95 % intervals "
                 rf"θ1 [{tail.theta1_ci[0]:.1f}, {tail.theta1_ci[1]:.1f}]°, c [{tail.c_ci[0]:.2g}, {tail.c_ci[1]:.2g}] d")
-    axis.plot(theta, hstop_height(theta, fit.theta1_deg, fit.theta2_deg, fit.length), "-", color="C0",
-              label=rf"fit: $\theta_1$={fit.theta1_deg:.1f}°, $\theta_2$={fit.theta2_deg:.1f}°, L={fit.length:.2g}")
-    return (rf"fit, 95 % intervals: θ1 [{fit.theta1_ci[0]:.1f}, {fit.theta1_ci[1]:.1f}]°, "
+    axis.plot(theta, hstop_height(theta, fit.theta1_deg, fit.theta2_deg, fit.length), **style,
+              label=rf"fit, {name}: $\theta_1$={fit.theta1_deg:.1f}°, $\theta_2$={fit.theta2_deg:.1f}°, "
+                    rf"L={fit.length:.2g}")
+    return (rf"{name}: fit, 95 % intervals θ1 [{fit.theta1_ci[0]:.1f}, {fit.theta1_ci[1]:.1f}]°, "
             rf"θ2 [{fit.theta2_ci[0]:.1f}, {fit.theta2_ci[1]:.1f}]°, L [{fit.length_ci[0]:.2g}, {fit.length_ci[1]:.2g}]")
 
 

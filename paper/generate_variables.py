@@ -31,8 +31,7 @@ from granular_slip.analysis.fit import (CHI2_QUANTILE, CONFIDENCE, FEW_POINTS, L
 from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,  # noqa: E402
                                           MAX_BISECTIONS, MAX_OBSERVATION, MAX_OBSERVATION_AFTER_LAUNCH,
                                           OBSERVATION_AFTER_LAUNCH, RESOLUTION, SLOWING, VERDICT_WINDOW,
-                                          VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, far_above_length, fit_hstop,
-                                          fit_hstop_asymptote, read_hstop)
+                                          VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, fit_brackets, read_hstop)
 from granular_slip.analysis.scaling import diameter, dimensionless_wall, scaling_family  # noqa: E402
 from granular_slip.analysis.shear import (SHEAR_RATE_DEFINITIONS, SURFACE_BAND, WALL_BAND,  # noqa: E402
                                           shear_rate_exponent, wall_shear_rates)
@@ -254,6 +253,23 @@ def _chi2_text(entry):
             f"the law's {percent(CHI2_QUANTILE)} bound {number(entry['reduced_chi2_bound'], 2)})")
 
 
+def _hstop_fit_text(points):
+    """The h_stop law fitted to one protocol's brackets (:func:`fit_brackets`), with its intervals, or
+    why there is none."""
+    try:
+        law = fit_brackets(points)
+    except ValueError as exc:
+        return f"no fit ({exc})"
+    fit, tail = law.fit, law.asymptote
+    if tail is None:
+        return (f"θ₁ = {number(fit.theta1_deg)}° {interval(fit.theta1_ci)}, "
+                f"θ₂ = {number(fit.theta2_deg)}° {interval(fit.theta2_ci)}, L = {number(fit.length)} d {interval(fit.length_ci)}")
+    given = f"L = {number(fit.length)} d" + (f" {interval(fit.length_ci)}" if np.isfinite(fit.length_ci[0]) else "")
+    return (f"the three-parameter fit does not fix L ({given}: {law.why_asymptote}), so the law's h ≫ L d form tan θ = tan θ₁ + c/h, which fixes only θ₁ and c = (tan θ₂ − tan θ₁) L, "
+            f"is fitted: θ₁ = {number(tail.theta1_deg)}° {interval(tail.theta1_ci)}, "
+            f"c = {number(tail.c)} d {interval(tail.c_ci)} ({tail.n_points} angles)")
+
+
 def _hstop_variables():
     points = read_hstop(paths.HSTOP)
     base = RunConfig.from_dict(HSTOP_BASE)
@@ -276,25 +292,8 @@ def _hstop_variables():
     ) or "not measured yet (`make hstop-from-flow`)"
     out["hstop_not_firm"] = _lower_ends_not_firm({"tilted from rest": (points, MAX_OBSERVATION),
                                                   "from a flowing bed": (from_flow, MAX_OBSERVATION_AFTER_LAUNCH)})
-    bracketed = [p for p in points if p.bracketed]
-    out["hstop_fit"] = f"no fit ({len(bracketed)} angles bracketed; {MIN_FIT_POINTS} needed)"
-    if len(bracketed) >= MIN_FIT_POINTS:
-        angles, heights = [p.angle_deg for p in bracketed], [p.h_stop for p in bracketed]
-        try:
-            fit = fit_hstop(angles, heights)
-        except ValueError as exc:
-            out["hstop_fit"] = f"no fit ({exc})"
-        else:
-            out["hstop_fit"] = (f"θ₁ = {number(fit.theta1_deg)}° {interval(fit.theta1_ci)}, "
-                                f"θ₂ = {number(fit.theta2_deg)}° {interval(fit.theta2_ci)}, "
-                                f"L = {number(fit.length)} d {interval(fit.length_ci)}")
-            if far_above_length(fit, heights):
-                tail = fit_hstop_asymptote(angles, heights)
-                out["hstop_fit"] = (f"every point lies in the h ≫ L d regime (the three-parameter fit gives "
-                                    f"L = {number(fit.length)} d {interval(fit.length_ci)}), where the law is "
-                                    f"tan θ = tan θ₁ + c/h and only θ₁ and c = (tan θ₂ − tan θ₁) L are fixed: "
-                                    f"θ₁ = {number(tail.theta1_deg)}° {interval(tail.theta1_ci)}, "
-                                    f"c = {number(tail.c)} d {interval(tail.c_ci)}")
+    out["hstop_fit"] = _hstop_fit_text(points)
+    out["hstop_fit_from_flow"] = _hstop_fit_text(from_flow)
     return out, bool(points)
 
 
@@ -510,7 +509,7 @@ def fig1_markdown(has_hstop, v):
                 "Run the protocol with `granular_slip.analysis.hstop.run_hstop_campaign` and rebuild.\n```\n")
     return ("```{figure} ../figures/out/fig1_hstop.png\n:name: fig-hstop\n:width: 80%\n\n"
             f"**Fig. 1.** Ours: h_stop(θ) from {v['hstop_n_runs']} runs at {v['hstop_n_angles']} inclinations; bars: final "
-            "bisection brackets; line: the fitted law; in colour, the stopping protocol's brackets (below).\n```\n"
+            "bisection brackets; line: the law fitted to them; in colour, the stopping protocol's brackets (below) and the law fitted to them (dashed).\n```\n"
             + from_flow_markdown())
 
 

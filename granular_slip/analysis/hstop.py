@@ -801,10 +801,9 @@ def fit_hstop(angles_deg, h_stop_over_d):
                            f"covariance, Student t with {dof} degrees of freedom")
 
 
-def far_above_length(fit, h_stop_over_d):
-    """Whether every point of a :func:`fit_hstop` lies in the h >> L d regime, where only theta1 and
-    (tan theta2 - tan theta1) L are fixed (:func:`fit_hstop_asymptote`): L below a tenth of the
-    smallest h_stop, or its interval reaching 0 or unknown.
+def length_not_fixed(fit, h_stop_over_d):
+    """Why a :func:`fit_hstop` does not fix L, so that only theta1 and (tan theta2 - tan theta1) L can be
+    fitted, by the law's h >> L d form (:func:`fit_hstop_asymptote`); empty when it fixes L.
 
     Parameters
     ----------
@@ -814,10 +813,18 @@ def far_above_length(fit, h_stop_over_d):
 
     Returns
     -------
-    bool
+    str
+        "3 angles fit the three parameters exactly, with no interval", "its interval reaches 0", or
+        "every point lies above 10 L" (L below a tenth of the smallest h_stop); "" otherwise.
     """
     low = fit.length_ci[0]
-    return bool(fit.length < 0.1 * float(np.min(h_stop_over_d)) or not np.isfinite(low) or low <= 0)
+    if not np.isfinite(low):
+        return f"{fit.n_points} angles fit the three parameters exactly, with no interval"
+    if low <= 0:
+        return "its interval reaches 0"
+    if fit.length < 0.1 * float(np.min(h_stop_over_d)):
+        return "every point lies above 10 L"
+    return ""
 
 
 def _fit_points(caller, angles_deg, h_stop_over_d, parameters):
@@ -898,6 +905,52 @@ def fit_hstop_asymptote(angles_deg, h_stop_over_d):
                           n_points=int(angles.shape[0]),
                           method=f"linear least squares of tan(theta) on d/h (scipy linregress); {CONFIDENCE:.0%} "
                                  f"intervals, Student t with {dof} degrees of freedom")
+
+
+@dataclass(frozen=True)
+class HStopLaw:
+    """The h_stop law fitted to the brackets of one protocol.
+
+    Attributes
+    ----------
+    fit : HStopFit
+        The three-parameter law.
+    asymptote : HStopAsymptote or None
+        The h >> L d law, when the three-parameter fit does not fix L: then it is the law to show.
+    why_asymptote : str
+        Why it does not (:func:`length_not_fixed`); empty when it does.
+    """
+
+    fit: HStopFit
+    asymptote: object = None
+    why_asymptote: str = ""
+
+
+def fit_brackets(points):
+    """Fit the h_stop law to the midpoints of the bracketed angles of one protocol.
+
+    Parameters
+    ----------
+    points : sequence of HStopPoint
+        One protocol's points (:func:`read_hstop`); those whose bracket is open are left out.
+
+    Returns
+    -------
+    HStopLaw
+
+    Raises
+    ------
+    ValueError
+        Fewer than 3 angles bracketed, or bracket midpoints that do not determine the law
+        (:func:`fit_hstop`).
+    """
+    bracketed = [p for p in points if p.bracketed]
+    if len(bracketed) < 3:
+        raise ValueError(f"{len(bracketed)} angles bracketed, 3 needed")
+    angles, heights = [p.angle_deg for p in bracketed], [p.h_stop for p in bracketed]
+    fit = fit_hstop(angles, heights)
+    why = length_not_fixed(fit, heights)
+    return HStopLaw(fit, fit_hstop_asymptote(angles, heights) if why else None, why)
 
 
 def _scan(heights, tan):

@@ -118,13 +118,17 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     scatter = json.loads((paths.processed("quick") / "replicas.json").read_text())["regular"]
     assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} "
             f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
-    from granular_slip.analysis.hstop import read_hstop
+    from granular_slip.analysis.hstop import fit_brackets, read_hstop
     assert variables["hstop_from_flow"] in pages["results"]
     assert variables["hstop_not_firm"] in pages["results"]
     for label, directory in (("tilted from rest", paths.HSTOP), ("from a flowing bed", paths.HSTOP_FROM_FLOW)):
         bracketed = [p for p in read_hstop(directory) if p.bracketed]
         loose = sum(not p.low_is_firm for p in bracketed)
         assert f"{loose} of {len(bracketed)} {label}" in variables["hstop_not_firm"]
+    for key, directory in (("hstop_fit", paths.HSTOP), ("hstop_fit_from_flow", paths.HSTOP_FROM_FLOW)):
+        law = fit_brackets(read_hstop(directory))  # each protocol's law, refitted from data/
+        theta1 = (law.asymptote or law.fit).theta1_deg
+        assert f"θ₁ = {generate_variables.number(theta1)}°" in variables[key] and variables[key] in pages["results"]
     for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
         assert f"h_stop({generate_variables.number(point.angle_deg)}°)" in variables["hstop_from_flow"]
         for t in point.trials:

@@ -10,7 +10,7 @@ from granular_slip.analysis.hstop import (AT_REST, FLOWING, HSTOP_BASE, LAUNCH_S
                                           MAX_OBSERVATION_AFTER_LAUNCH, OBSERVATION_AFTER_LAUNCH, SLOWING,
                                           VERDICT_WINDOW, VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, Bisection,
                                           HStopPoint, Trial,
-                                          fit_hstop, fit_hstop_asymptote, flow_verdict, hstop_directory,
+                                          fit_brackets, fit_hstop, fit_hstop_asymptote, flow_verdict, hstop_directory,
                                           hstop_height, hstop_law, make_hstop_config, measure_hstop, merge_points,
                                           observation_chain, read_hstop, run_hstop_campaign, write_hstop)
 from granular_slip.campaign import run_name
@@ -228,6 +228,32 @@ def test_the_asymptote_fixes_theta1_and_the_product_where_every_point_lies_far_a
         fit_hstop_asymptote([25.0, 26.0], [10.0, 10.0])
     with pytest.raises(ValueError, match="at least 2 points are needed to fit tan theta1, c"):
         fit_hstop_asymptote([25.0], [10.0])
+
+
+def _bracket_around(angle_deg, h_stop, half_width=0.5):
+    """A bracketed HStopPoint centred on ``h_stop``."""
+    return HStopPoint(angle_deg, h_stop - half_width, h_stop + half_width)
+
+
+def test_fit_brackets_fits_the_midpoints_of_bracketed_angles_only():
+    angles = np.array([22.0, 23.5, 25.0, 27.0, 29.0, 31.0])
+    points = [_bracket_around(a, h) for a, h in zip(angles, hstop_height(angles, THETA1, THETA2, LENGTH))]
+    points.insert(2, HStopPoint(24.0, 32.0, math.inf))  # open: left out
+    law = fit_brackets(points)
+    assert law.asymptote is None and law.why_asymptote == "" and law.fit.n_points == 6
+    three = fit_brackets(points[:2] + points[-1:])  # no degree of freedom left: L is not fixed
+    assert three.why_asymptote == "3 angles fit the three parameters exactly, with no interval"
+    assert three.asymptote.n_points == 3
+    assert (law.fit.theta1_deg, law.fit.length) == (pytest.approx(THETA1, abs=1e-6), pytest.approx(LENGTH, rel=1e-6))
+    # every point far above L: the h >> L law is the one to show, fitted to the same midpoints
+    heights = LENGTH * np.geomspace(50.0, 500.0, 7)
+    far = [_bracket_around(a, h) for a, h in zip(np.degrees(np.arctan(hstop_law(heights, THETA1, THETA2, LENGTH))),
+                                                  heights)]
+    law = fit_brackets(far)
+    assert law.why_asymptote in ("its interval reaches 0", "every point lies above 10 L")
+    assert law.asymptote.theta1_deg == fit_hstop_asymptote([p.angle_deg for p in far], heights).theta1_deg
+    with pytest.raises(ValueError, match="2 angles bracketed, 3 needed"):
+        fit_brackets(points[:2] + [HStopPoint(30.0, 0.0, 4.0)])
 
 
 @pytest.mark.parametrize("angles, heights, message", [
