@@ -55,8 +55,10 @@ hstop: $(BUILT)
 
 # the stopping protocol near theta1: each bed set flowing at 30 deg for 1 s, then observed 6 s on its chute
 # (up to 12 s while it is still slowing)
+# (29 deg from [4, 18] d: its bed is thinner than 18 d, and 3 midpoints give the others' 1.75 d)
 hstop-from-flow: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 27 26 28 --launch-angle 30 --jobs 2
+	$(VENV)/bin/granular-slip hstop 29 --launch-angle 30 --low 4 --high 18 --max-bisections 3 --jobs 1
 
 clean:
 	rm -rf build $(VENV)
