@@ -491,7 +491,8 @@ def table_markdown(v):
          "velocity deficit ∝ (h − y)<sup>3/2</sup>)",
          f"median {v['shear_exponent_median']}, runs {v['shear_exponent_range']} (fit over "
          f"[{v['shear_wall_band']} d, h − {v['shear_surface_band']} d])"),
-        ("h<sub>stop</sub> law θ<sub>1</sub>, θ<sub>2</sub>, L", "curve shown, no fit given", v["hstop_fit"]),
+        ("h<sub>stop</sub> law θ<sub>1</sub>, θ<sub>2</sub>, L", "curve shown, no fit given",
+         f"tilted from rest: {v['hstop_fit']}; from a flowing bed: {v['hstop_fit_from_flow']}"),
         ("simulations", f"more than {v['letter_n_simulations']}, up to {v['letter_max_particles']} particles",
          f"{v['n_runs']} runs ({v['n_steady']} steady and flowing), up to {v['max_bodies']} particles"),
         ("cost of the campaign", "not given",
