@@ -5,7 +5,7 @@ writes figures/out/fig1_hstop.png and .pdf. Bars: the final bisection bracket,
 point at its midpoint; triangles: angles whose bracket stayed open (h_stop
 beyond the start interval); small symbols: every trial (dot flowed, cross
 stopped); line: the law tan theta = tan theta1 + (tan theta2 - tan theta1) / (1 + h / L) fitted to the
-brackets (its h >> L form tan theta1 + c / h when every point lies there).
+brackets (its h >> L form tan theta1 + c / h when that fit does not fix L).
 In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the stopping
 protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), with its own fit (dashed).
 The footer counts, for each protocol, the bracket lower ends set by a bed still slowing when its
@@ -101,7 +101,7 @@ def _draw_fit(axis, points, name, style):
     lo = max(fit.theta1_deg + 1e-3, min(angles) - 1.0)
     hi = min(fit.theta2_deg, max(angles) + 1.0)
     theta = np.linspace(lo, hi, 200)
-    if tail is not None:  # every point at h >> L: only theta1 and c = (tan theta2 - tan theta1) L are fixed
+    if tail is not None:  # L not fixed: only theta1 and c = (tan theta2 - tan theta1) L are
         theta = theta[theta > tail.theta1_deg + 1e-3]
         axis.plot(theta, tail.c / (np.tan(np.radians(theta)) - np.tan(np.radians(tail.theta1_deg))), **style,
                   label=rf"fit, {name}: $\theta_1$={tail.theta1_deg:.1f}°, c={tail.c:.2g} d")

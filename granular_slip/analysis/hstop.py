@@ -922,7 +922,7 @@ class HStopLaw:
     """
 
     fit: HStopFit
-    asymptote: object = None
+    asymptote: HStopAsymptote | None = None
     why_asymptote: str = ""
 
 
