@@ -327,7 +327,7 @@ def measure_hstop(angles_deg, judge, *, low=LOW, high=HIGH, resolution=RESOLUTIO
     return points
 
 
-def flow_verdict(time, mean_velocity, *, window, velocity_scale):
+def flow_verdict(time, mean_velocity, *, window, velocity_scale, window_loss=WINDOW_LOSS):
     """The verdict on a bed, judged on the final window of its velocity series.
 
     Parameters
@@ -338,13 +338,16 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
         Final part of the series judged [s], > 0, holding >= 3 samples.
     velocity_scale : float
         sqrt(g d) [m/s].
+    window_loss : float
+        Loss of the window's mean against the window before's that makes a bed slowing, in [0, 1)
+        (default :data:`WINDOW_LOSS`; another value re-judges a trial's series to test that choice).
 
     Returns
     -------
     verdict : str
         :data:`AT_REST` when <v_x> <= FLOW_VELOCITY sqrt(g d); else :data:`FLOWING` when
         -a T / <v_x> < DECELERATION (a the least-squares slope, T the window's span) and
-        <v_x> > (1 - WINDOW_LOSS) <v_x>_before, the mean over the window before (when the
+        <v_x> > (1 - window_loss) <v_x>_before, the mean over the window before (when the
         series covers it, to within one sampling interval, with >= 3 samples), else
         :data:`SLOWING`.
     mean_velocity : float
@@ -364,6 +367,8 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     >>> flow_verdict(t, np.where(t < 0.45, 0.2, 0.1), window=0.5, velocity_scale=0.1)[0]  # halved, then steady
     'slowing'
     """
+    if not 0.0 <= window_loss < 1.0:
+        raise ValueError(f"flow_verdict: window_loss = {window_loss!r} is out of range: must be in [0, 1)")
     time, velocity = np.asarray(time, dtype=np.float64), np.asarray(mean_velocity, dtype=np.float64)
     last = time >= time[-1] - window * (1 + 1e-9)
     if np.count_nonzero(last) < 3:
@@ -377,7 +382,7 @@ def flow_verdict(time, mean_velocity, *, window, velocity_scale):
     before = (time >= start) & ~last
     # the window before counts when the series covers it, to within one sampling interval
     covered = time[0] - (time[1] - time[0]) <= start and np.count_nonzero(before) >= 3
-    kept = not covered or mean > (1.0 - WINDOW_LOSS) * float(np.mean(velocity[before]))
+    kept = not covered or mean > (1.0 - window_loss) * float(np.mean(velocity[before]))
     return (FLOWING if kept and -slope * (t[-1] - t[0]) / mean < DECELERATION else SLOWING), mean
 
 

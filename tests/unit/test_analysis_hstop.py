@@ -93,6 +93,12 @@ def test_flow_verdict():
     assert flow_verdict(t, step_down(0.34), window=1.0, velocity_scale=scale)[0] == SLOWING
     assert flow_verdict(t, step_down(WINDOW_LOSS + 0.01), window=1.0, velocity_scale=scale)[0] == SLOWING
     assert flow_verdict(t, step_down(0.06), window=1.0, velocity_scale=scale)[0] == FLOWING
+    # another threshold re-judges the same series
+    assert flow_verdict(t, step_down(0.06), window=1.0, velocity_scale=scale, window_loss=0.05)[0] == SLOWING
+    assert flow_verdict(t, step_down(0.34), window=1.0, velocity_scale=scale, window_loss=0.35)[0] == FLOWING
+    for loss in (-0.1, 1.0):
+        with pytest.raises(ValueError, match=r"window_loss = .* must be in \[0, 1\)"):
+            flow_verdict(t, step_down(0.06), window=1.0, velocity_scale=scale, window_loss=loss)
     # a series shorter than two windows is judged on its slope alone
     early_step = np.where(t < 0.45, 0.16, 0.16 * (1 - 0.34))
     assert flow_verdict(t, early_step, window=1.5, velocity_scale=scale)[0] == FLOWING
