@@ -923,12 +923,12 @@ class HStopLaw:
     asymptote : HStopAsymptote or None
         The h >> L d law, when the three-parameter fit does not fix L: then it is the law to show.
     why_asymptote : str
-        Why it does not (:func:`length_not_fixed`); empty when it does.
+        Why it does not (:func:`length_not_fixed`); empty exactly when ``asymptote`` is None.
     """
 
     fit: HStopFit
-    asymptote: HStopAsymptote | None = None
-    why_asymptote: str = ""
+    asymptote: HStopAsymptote | None
+    why_asymptote: str
 
 
 def fit_brackets(points):
