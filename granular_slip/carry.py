@@ -1,9 +1,9 @@
-"""Carry unfinished runs to another checkout in a few megabytes, and back.
+"""Carry unfinished runs to another clone of the repository in a few megabytes, and back.
 
 A run resumes from its checkpoint and its run file (:mod:`granular_slip.chute_run`). The run file
 holds every snapshot so far: at the paper campaign's 0.1 s between snapshots and ~0.7 MB per
 snapshot of 2000 grains, tens of megabytes after a few seconds of flow, too much to commit, and a
-checkout that keeps only what is committed loses the run. A run's results read two kinds of
+clone that holds only what is committed lacks the run. A run's results read two kinds of
 frames only: the first (the tilt, where the flow's time starts) and those of its averaging window.
 
 :func:`pack` copies each unfinished run of a directory (each one with a checkpoint) with only
@@ -108,7 +108,7 @@ def unpack(carry_dir, run_dir):
             if not acquired:
                 outcome[name] = "left out: a campaign process is running it"
             elif checkpoint_path(run_path).exists() or end_state_path(run_path).exists() or _complete(run_path):
-                outcome[name] = "left out: this checkout has its own state of it"
+                outcome[name] = "left out: this data directory has its own state of it"
             else:
                 if (carry_dir / f"{name}.h5").exists():
                     _copy(carry_dir / f"{name}.h5", run_path)

@@ -1,4 +1,4 @@
-"""An unfinished run packed (granular_slip.carry), unpacked in another checkout and resumed ends with
+"""An unfinished run packed (granular_slip.carry), unpacked into another run directory and resumed ends with
 the results of the run never interrupted; only the snapshots outside the tilt and the window are left
 behind."""
 import numpy as np
@@ -33,7 +33,7 @@ def straight(tmp_path_factory):
 
 
 @pytest.mark.parametrize("phase", ["settle", "flow"])
-def test_a_packed_run_resumed_elsewhere_ends_with_the_same_results(straight, tmp_path, phase):
+def test_carry_run_packed_moved_to_another_directory_and_resumed_ends_with_the_same_results(straight, tmp_path, phase):
     config_file, reference = straight
     dt = reference.frames[0].dt
     tilt_step, total = round(reference.frames[0].time / dt), reference.provenance["steps"]
@@ -68,7 +68,7 @@ def test_a_packed_run_resumed_elsewhere_ends_with_the_same_results(straight, tmp
     assert resumed.provenance.get("carried_frames_dropped", 0) == dropped
 
 
-def test_unpack_leaves_a_run_under_way_alone_and_pack_forgets_finished_runs(straight, tmp_path, capsys):
+def test_carry_unpack_leaves_a_run_under_way_alone_and_pack_forgets_finished_runs(straight, tmp_path, capsys):
     config_file, reference = straight
     here, carried = tmp_path / "runs" / "paper", tmp_path / "carry" / "paper"  # as the command lays them out
     here.mkdir(parents=True)
@@ -77,9 +77,9 @@ def test_unpack_leaves_a_run_under_way_alone_and_pack_forgets_finished_runs(stra
     assert f"{NAME}: packed into {carried} (0 frames kept, 0 snapshots dropped)" in capsys.readouterr().out
     saved = checkpoint_path(here / f"{NAME}.h5").read_bytes()
     assert main(["carry", "unpack", "paper", "--data", str(tmp_path)]) == 0
-    assert f"{NAME}: left out: this checkout has its own state of it" in capsys.readouterr().out
+    assert f"{NAME}: left out: this data directory has its own state of it" in capsys.readouterr().out
     assert checkpoint_path(here / f"{NAME}.h5").read_bytes() == saved
-    # a checkout that has not unpacked it yet keeps the copy when it packs its own runs
+    # a data directory that has not unpacked it yet keeps the copy when it packs its own runs
     assert pack(tmp_path / "elsewhere", carried) == {} and (carried / f"{NAME}.h5.checkpoint").exists()
     # the run finishes here: packing again removes its copy
     assert main(["run", str(config_file), "-o", str(here / f"{NAME}.h5"), "--resume", "--no-progress"]) == 0
