@@ -184,6 +184,40 @@ def _merge(base, change):
     return merged
 
 
+#: The mu_pw of the convention studies: four points of the paper's span, enough for A and B with intervals.
+CONVENTION_MU_PW = (0.63, 0.7, 0.9, 1.08)
+#: The numerics of LMGC90's bundled periodic box of pentagons (examples/RIGID_2D/500PL_PerioBoxJC,
+#: its DATBOX input): dt sqrt(g / d) = 0.05, 'QM/16' at tolerance 1.666e-3, at most 1000 sweeps, an
+#: alert of about 0.36 d.
+LMGC90_EXAMPLE_SOLVER = {"dt_scaled": 0.05, "theta": 0.5, "tolerance": 1.666e-3, "max_iterations": 1000,
+                         "criterion": "qm16", "alert_scaled": 0.36}
+
+
+def _convention_base(particles, solver=None):
+    """The paper's base case with other grains and, optionally, other [solver] keys."""
+    base = _merge(PAPER_BASE, {"particles": particles})
+    if solver is not None:
+        base["solver"] = dict(solver)
+    return base
+
+
+PRESETS["lmgc90-example-numerics"] = Preset(
+    description="regular pentagons at four mu_pw under the numerics of LMGC90's bundled pentagon box "
+                "(dt sqrt(g/d) 0.05, QM/16 at 1.666e-3, at most 1000 sweeps, alert 0.36 d)",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0}, LMGC90_EXAMPLE_SOLVER),
+    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
+PRESETS["major-axis-pentagons"] = Preset(
+    description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
+                "factors 1.5 and 2, four mu_pw",
+    base=_convention_base({"shape": "elongated", "elliptic_factor": 1.5, "vertex_axis": "major"}),
+    variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
+                     for f in (1.5, 2.0) for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
+
+
 def launch_tag(angle_deg, duration):
     """The name of a launch (``chute.launch_angle_deg``, ``chute.launch_duration``) in file and
     directory names: ``launch<angle>deg<duration>s``."""

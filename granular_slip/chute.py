@@ -41,7 +41,8 @@ def chute_scene(config):
     rng = np.random.default_rng(config.run.seed)
     shapes, _, angles = polydisperse_polygons(
         n_bodies, n_vertices=particles.n_vertices, elliptic_factor=particles.elliptic_factor,
-        diameter=d, polydispersity=particles.polydispersity, rng=rng)
+        diameter=d, polydispersity=particles.polydispersity, rng=rng,
+        vertex_axis=particles.vertex_axis or "minor")
     radius = max(float(np.linalg.norm(s, axis=1).max()) for s in shapes)
     n_columns = max(1, int(length // (2.05 * radius)))
     pitch_x = length / n_columns
@@ -66,12 +67,19 @@ def chute_simulation(config, solver=None):
     ----------
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
-        Overrides the config's [solver] tolerance, cap and criterion.
+        Overrides the config's [solver] tolerance, cap and criterion; the alert distance and
+        the runaway guard are the config's (``solver.alert_scaled``, ``solver.max_displacement``).
     """
     if solver is None:
         solver = SolverSettings(tolerance=config.solver.tolerance, max_iterations=config.solver.max_iterations,
                                 criterion=config.solver.criterion)
-    return Simulation(chute_scene(config), dt=config.dt(), theta=config.solver.theta, solver=solver)
+    scene = chute_scene(config)
+    options = {}
+    if config.solver.alert_scaled is not None:
+        options["alert_distance"] = config.solver.alert_scaled * float(np.min(scene.compiled().diameters))
+    if config.solver.max_displacement is not None:
+        options["max_displacement"] = config.solver.max_displacement
+    return Simulation(scene, dt=config.dt(), theta=config.solver.theta, solver=solver, **options)
 
 
 def tilted_gravity(angle_deg, gravity):

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from granular_slip import SimulationError, __version__
 from granular_slip.chute_run import ChuteRun, checkpoint_path, end_state_path
+from granular_slip.campaign import PRESETS
 from granular_slip.config import ConfigError, load_config
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
@@ -340,7 +341,7 @@ def build_parser():
     profiles.set_defaults(handler=_profiles)
 
     campaign = commands.add_parser("campaign", help="run a preset's configurations (resumable)")
-    campaign.add_argument("preset", choices=("paper", "quick", "quick-replicas"))
+    campaign.add_argument("preset", choices=tuple(PRESETS))
     campaign.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     campaign.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler instead")
     campaign.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")

@@ -131,6 +131,11 @@ class Particles(_Section):
         Grain-grain Coulomb coefficient mu_p [1], >= 0.
     restitution : float
         Grain-grain normal restitution e_p [1], in [0, 1].
+    vertex_axis : {"minor", "major"} or None
+        The ellipse axis vertex 0 of an elongated grain lies on
+        (:func:`granular_slip.geometry.elliptic_polygon`): "minor", or "major" as LMGC90's
+        ``rigidOvoidPolygon`` places it; for pentagons these are two different shapes. None
+        (the default): "minor". Only for shape "elongated".
     """
 
     section: ClassVar[str] = "particles"
@@ -142,9 +147,12 @@ class Particles(_Section):
     density: float = _number(1000.0, gt=0)
     friction: float = _number(0.3, ge=0)
     restitution: float = _number(0.0, ge=0, le=1)
+    vertex_axis: str | None = _choice(None, "minor", "major", optional=True)
 
     def __post_init__(self):
         super().__post_init__()
+        if self.shape == "regular" and self.vertex_axis is not None:
+            self._fail("vertex_axis", "absent for shape 'regular' (a regular polygon has one shape)")
         if self.shape == "regular" and self.elliptic_factor != 1:
             self._fail("elliptic_factor", "1 for shape 'regular'")
         if self.shape == "elongated" and self.elliptic_factor == 1:
@@ -232,8 +240,16 @@ class SolverSection(_Section):
         Relative convergence tolerance of Gauss-Seidel [1], in (0, 1).
     max_iterations : int
         Gauss-Seidel sweeps per step at most, >= 1.
-    criterion : {"quad", "maxm"}
-        Convergence measure: quadratic mean or maximum of the relative impulse change.
+    criterion : {"quad", "maxm", "qm16"}
+        Convergence measure: quadratic mean or maximum of the relative impulse change, or
+        LMGC90's 'QM/16' (the quadratic means below the tolerance and the maxima below
+        16.666 times it).
+    alert_scaled : float or None
+        Alert distance of the contact detection in units of the smallest grain diameter [1],
+        > 0; None (the default): :class:`granular_slip.Simulation`'s 0.02.
+    max_displacement : float or None
+        Runaway guard: the largest step of a body relative to the flow around it, in units of
+        the smallest diameter [1], in (0, 1]; None (the default): :class:`granular_slip.Simulation`'s 0.5.
     """
 
     section: ClassVar[str] = "solver"
@@ -242,7 +258,9 @@ class SolverSection(_Section):
     theta: float = _number(0.5, ge=0.5, le=1)
     tolerance: float = _number(1e-4, gt=0, lt=1)
     max_iterations: int = _integer(20000, ge=1)
-    criterion: str = _choice("quad", "quad", "maxm")
+    criterion: str = _choice("quad", "quad", "maxm", "qm16")
+    alert_scaled: float | None = _number(None, gt=0, optional=True)
+    max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
 
     def __post_init__(self):
         if self.dt is not None and self.dt_scaled is not None:

@@ -4,7 +4,8 @@ import numpy as np
 from granular_slip.geometry.polygon import elliptic_polygon
 
 
-def polydisperse_polygons(n_bodies, *, n_vertices, elliptic_factor, diameter, polydispersity, rng):
+def polydisperse_polygons(n_bodies, *, n_vertices, elliptic_factor, diameter, polydispersity, rng,
+                          vertex_axis="minor"):
     """Shapes with area-equivalent diameters uniform in d (1 ± p) and random orientation.
 
     Parameters
@@ -21,6 +22,8 @@ def polydisperse_polygons(n_bodies, *, n_vertices, elliptic_factor, diameter, po
         p in [0, 1): diameters uniform in [d (1 - p), d (1 + p)].
     rng : numpy.random.Generator
         Source of the diameters and orientations.
+    vertex_axis : {"minor", "major"}
+        The ellipse axis vertex 0 lies on (:func:`elliptic_polygon`).
 
     Returns
     -------
@@ -36,5 +39,5 @@ def polydisperse_polygons(n_bodies, *, n_vertices, elliptic_factor, diameter, po
         raise ValueError(f"n_bodies = {n_bodies} must be an integer >= 1")
     diameters = diameter * (1 + polydispersity * rng.uniform(-1.0, 1.0, int(n_bodies)))
     angles = rng.uniform(0.0, 2 * np.pi, int(n_bodies))
-    unit = elliptic_polygon(n_vertices, elliptic_factor, 1.0)
+    unit = elliptic_polygon(n_vertices, elliptic_factor, 1.0, vertex_axis)
     return [unit * d for d in diameters], diameters, angles

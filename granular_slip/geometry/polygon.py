@@ -100,13 +100,21 @@ def equivalent_diameter(area):
     return np.sqrt(4.0 * np.asarray(area) / np.pi)
 
 
-def elliptic_polygon(n_vertices, elliptic_factor, diameter):
+#: Where vertex 0 of :func:`elliptic_polygon` sits: the ellipse's minor axis (the package's
+#: pentagons) or its major axis (LMGC90's ``rigidOvoidPolygon``). For an odd number of vertices
+#: these are two different polygons, not one polygon rotated.
+VERTEX_AXES = ("minor", "major")
+
+
+def elliptic_polygon(n_vertices, elliptic_factor, diameter, vertex_axis="minor"):
     """Polygon whose vertices sit on an ellipse, centroid at the origin.
 
-    Vertex ``k`` is at angle ``2 pi k / n`` on the ellipse of semi-axes
-    (ra, rb) with ra / rb = ``elliptic_factor``; the size is set so that the
-    area-equivalent diameter is ``diameter``. ``elliptic_factor = 1`` gives the
-    regular polygon.
+    Vertex ``k`` is at parametric angle ``2 pi k / n + phi0`` on the ellipse of
+    semi-axes (ra, rb), (ra cos phi, rb sin phi), with ra / rb = ``elliptic_factor``;
+    phi0 = pi / 2 puts vertex 0 on the minor axis, phi0 = 0 on the major axis. The
+    size is set so that the area-equivalent diameter is ``diameter``.
+    ``elliptic_factor = 1`` gives the regular polygon (either axis: the same
+    polygon rotated).
 
     Parameters
     ----------
@@ -116,18 +124,22 @@ def elliptic_polygon(n_vertices, elliptic_factor, diameter):
         ra / rb >= 1.
     diameter : float
         Area-equivalent diameter [m], > 0.
+    vertex_axis : {"minor", "major"}
+        The axis vertex 0 lies on (:data:`VERTEX_AXES`).
 
     Returns
     -------
     ndarray of shape (n_vertices, 2) [m]
     """
+    if vertex_axis not in VERTEX_AXES:
+        raise ValueError(f"vertex_axis = {vertex_axis!r} must be one of {', '.join(VERTEX_AXES)}")
     if int(n_vertices) != n_vertices or n_vertices < 3:
         raise ValueError(f"n_vertices = {n_vertices} must be an integer >= 3")
     if not np.isfinite(elliptic_factor) or elliptic_factor < 1:
         raise ValueError(f"elliptic_factor = {elliptic_factor} must be >= 1")
     if not np.isfinite(diameter) or diameter <= 0:
         raise ValueError(f"diameter = {diameter} must be > 0")
-    phi = 2 * np.pi * np.arange(int(n_vertices)) / n_vertices + np.pi / 2
+    phi = 2 * np.pi * np.arange(int(n_vertices)) / n_vertices + (np.pi / 2 if vertex_axis == "minor" else 0.0)
     unit = np.column_stack((elliptic_factor * np.cos(phi), np.sin(phi)))
     area, centroid, _ = mass_properties_reference(unit)
     scale = 0.5 * diameter * np.sqrt(np.pi / area)

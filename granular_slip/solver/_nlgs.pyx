@@ -179,6 +179,10 @@ def apply_impulses(
 
 CRITERION_QUAD = 0
 CRITERION_MAXM = 1
+CRITERION_QM16 = 2
+# LMGC90's 'QM/16': the maxima may reach this multiple of the tolerance
+cdef float64_t _QM16_MAX_FACTOR = 16.666
+QM16_MAX_FACTOR = _QM16_MAX_FACTOR
 
 
 def solve(
@@ -205,7 +209,9 @@ def solve(
     'quad': sqrt(sum |DV|^2 / sum |WR|^2) < tol and
             sqrt(N sum |DV|^2 |r|^2) / sum r.WR < tol;
     'maxm': sqrt(max |DV|^2) / sqrt(mean |WR|^2) < tol and
-            sqrt(max |DV|^2 |r|^2) / mean r.WR < tol.
+            sqrt(max |DV|^2 |r|^2) / mean r.WR < tol;
+    'qm16': the 'quad' norms < tol and the 'maxm' norms < QM16_MAX_FACTOR tol
+            (``norms`` holds the 'quad' ones).
     A sweep in which no contact carries an impulse is converged.
 
     With ``skip_zero``, a contact left at zero impulse n times in a row is not
@@ -225,7 +231,7 @@ def solve(
     cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
     cdef float64_t sum_dvdv, sum_dvdvrr, max_dvdv, max_dvdvrr, sum_wrwr, sum_wrr, n_active
     cdef float64_t first = 0.0, second = 0.0
-    cdef bint converged = False, full = True, checking
+    cdef bint converged = False, full = True, checking, peaks_met = True
     cdef Py_ssize_t updates = 0
     with nogil:
         for sweep in range(max_iterations):
@@ -321,13 +327,18 @@ def solve(
             if n_active == 0.0:
                 first = 0.0
                 second = 0.0
-            elif criterion == 0:
-                first = sqrt(sum_dvdv / sum_wrwr)
-                second = sqrt(n_active * sum_dvdvrr) / sum_wrr
-            else:
+                peaks_met = True
+            elif criterion == 1:
                 first = sqrt(max_dvdv) / sqrt(sum_wrwr / n_active)
                 second = sqrt(max_dvdvrr) / (sum_wrr / n_active)
-            if first < tolerance and second < tolerance:
+                peaks_met = True
+            else:
+                first = sqrt(sum_dvdv / sum_wrwr)
+                second = sqrt(n_active * sum_dvdvrr) / sum_wrr
+                peaks_met = (criterion == 0
+                             or (sqrt(max_dvdv) / sqrt(sum_wrwr / n_active) < _QM16_MAX_FACTOR * tolerance
+                                 and sqrt(max_dvdvrr) / (sum_wrr / n_active) < _QM16_MAX_FACTOR * tolerance))
+            if first < tolerance and second < tolerance and peaks_met:
                 if full:
                     converged = True
                     break

@@ -10,7 +10,7 @@ import numpy as np
 from granular_slip.solver import _nlgs
 from granular_slip.validation import check_choice, check_integer, check_range
 
-CRITERIA = {"quad": _nlgs.CRITERION_QUAD, "maxm": _nlgs.CRITERION_MAXM}
+CRITERIA = {"quad": _nlgs.CRITERION_QUAD, "maxm": _nlgs.CRITERION_MAXM, "qm16": _nlgs.CRITERION_QM16}
 SWEEP_ORDERS = ("detection", "gravity", "gravity_up")
 
 
@@ -24,8 +24,9 @@ class SolverSettings:
         Convergence threshold of the dimensionless norms, in (0, 1).
     max_iterations : int
         Sweep cap per step, >= 1. A step that reaches it is counted as not converged.
-    criterion : {'quad', 'maxm'}
-        LMGC90's quadratic-mean or maximum norms (see ``_nlgs.solve``).
+    criterion : {'quad', 'maxm', 'qm16'}
+        LMGC90's quadratic-mean or maximum norms, or its 'QM/16' (the quadratic means
+        below the tolerance and the maxima below 16.666 times it; see ``_nlgs.solve``).
     sweep_order : {'detection', 'gravity'}
         Contacts in detection order, sorted from top to bottom along gravity
         (weights travel down a pile within one sweep), or bottom to top.
