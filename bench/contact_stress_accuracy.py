@@ -9,8 +9,8 @@ OUT_DIR.
 
 Usage: python bench/contact_stress_accuracy.py RUN.h5 OUT_DIR
 
-How the seventh session made its RUN.h5: the complete paper run elongated μ_pw 0.65 and its end
-state copied aside, then ``granular-slip run every_step.toml -o RUN.h5 --resume`` with its
+The RUN.h5 of data/processed/probes/contact_stress_every_step/: the complete paper run elongated
+μ_pw 0.65 and its end state copied aside, then ``granular-slip run every_step.toml -o RUN.h5 --resume`` with its
 configuration lengthened by one window (10 to 13 s) and ``run.contact_stress = "every_step"``.
 """
 import argparse

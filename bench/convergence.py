@@ -7,8 +7,8 @@ dt sqrt(g/d) = 0.005): cost (wall seconds per simulated second) and the
 errors of the mean velocity, of the base stress ratio mu_w averaged over T, of
 the base normal stress averaged over T, and the mean / max interpenetration.
 A short horizon keeps the chaotic divergence of granular trajectories small
-next to the numerical error; it does not replace the steady-flow study of
-issue 5 (v_slip, gamma_dot_w, phi profiles).
+next to the numerical error; it does not replace the steady-flow front of
+bench/steady_front.py (v_slip, gamma_dot_w, phi profiles).
 
     python bench/convergence.py [--horizon 0.02] > bench/convergence.json
 """

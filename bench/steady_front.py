@@ -1,6 +1,6 @@
 """Speed against accuracy on the letter's observables: the front the presets are chosen on.
 
-The chute of issue 5: elongated pentagons (elliptic factor 1.5), mu_pw = 0.8,
+The benchmark chute: elongated pentagons (elliptic factor 1.5), mu_pw = 0.8,
 mu_p = 0.3, 29 degrees, H = 30 d, in a cell L = 20 d long. The bed is
 deposited and let flow ``--warmup`` seconds (prepared as in bench/engine.py and
 cached in bench/.cache). From that one state, each setting of :data:`SETTINGS`

@@ -18,7 +18,7 @@ from granular_slip.io.vtk import PVD_NAME, render_png
 from granular_slip.profile_figure import write_profiles_figure
 from granular_slip.report import format_report, run_report
 
-#: The configuration of the demo, in the checkout beside the package.
+#: The configuration of the demo, in the repository's data/configs/ beside the package.
 DEMO_CONFIG = Path(__file__).resolve().parent.parent / "data" / "configs" / "demo.toml"
 
 

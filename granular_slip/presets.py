@@ -1,4 +1,4 @@
-"""Named solver settings chosen on the measured speed/accuracy front (issue 5).
+"""Named solver settings chosen on the measured speed/accuracy front (bench/steady_front.py).
 
 Each preset fixes the [solver] keys that trade speed for accuracy: the scaled
 time step dt sqrt(g / d_p), the theta of the Moreau-Jean scheme, the

@@ -54,7 +54,7 @@ TRAJECTORY_COLUMNS = ("shape", "elliptic_factor", "mu_pw", "angle_deg", "height"
 SAME_TRAJECTORY = "the same trajectory as"
 #: The letter's best fits, (A, B) by shape, quoted for comparison (not fitted here).
 LETTER_SLIP_LAWS = {"elongated": (2.2, 0.42), "regular": (4.23, 0.33)}
-#: How close a fit must come to the letter's to reproduce it (the aim of issue 4): A within this
+#: How close a fit must come to the letter's to reproduce it: A within this
 #: relative difference, B within this absolute difference.
 LETTER_TOLERANCE_A, LETTER_TOLERANCE_B = 0.15, 0.05
 #: Probability of the bootstrap intervals.

@@ -123,8 +123,8 @@ VERDICT_WINDOW_AFTER_LAUNCH = 2.0
 #: The three verdicts of a trial (:func:`flow_verdict`).
 FLOWING, AT_REST, SLOWING = "flowing", "at rest", "slowing"
 #: Longest observation of a bed still slowing, tilted from rest [s]: three times the observation.
-#: From rest, 7 of the 46 trials of data/README.md (fourth session) were judged stopped while still
-#: moving at 0.012-0.15 m/s after 2 s, each the lower end of its angle's bracket.
+#: From rest, 7 of the 46 trials of the first h_stop measurement (data/README.md) were judged stopped
+#: under two verdicts while still moving at 0.012-0.15 m/s after 2 s, each the lower end of its angle's bracket.
 MAX_OBSERVATION = 6.0
 #: Longest observation of a bed still slowing after its launch [s]: twice OBSERVATION_AFTER_LAUNCH.
 #: After 6 s the 26 deg 32 d bed was losing about 0.05 m/s per second at 0.15-0.2 m/s, so that it would

@@ -138,7 +138,7 @@ class Run(RunHeader):
 
 
 def collect_provenance(*, seed, wall_time_s):
-    """The provenance record of a run made now, by this interpreter and checkout.
+    """The provenance record of a run made now, by this interpreter and source tree.
 
     Parameters
     ----------
@@ -150,7 +150,7 @@ def collect_provenance(*, seed, wall_time_s):
     Returns
     -------
     dict
-        package_version, git_commit ("unknown" outside a git checkout), seed,
+        package_version, git_commit ("unknown" outside a git repository), seed,
         platform, python, numpy, created (ISO 8601, UTC), wall_time_s.
     """
     from granular_slip import __version__  # at call time: granular_slip/__init__ may import this module

@@ -108,7 +108,7 @@ def test_base_normal_stress_carries_the_weight(flowing):
     _, run_file = flowing
     weight = weight_stress(run_file) * math.cos(math.radians(run_file.config.chute.angle_deg))
     sigma_yy = float(np.mean(run_file.series["base_normal_stress"][window(run_file)]))
-    # the tolerance; sigma_yy(0) differs from the weight only by the change of vertical
+    # a 2 % tolerance; sigma_yy(0) differs from the weight only by the change of vertical
     # momentum over the window, |Delta v_y| / (g cos(theta) T): the bed's centre of mass oscillates
     # vertically at up to 0.03 m/s, which makes at most 1.3 % in the 0.4 s windows of this chute
     # after 0.8 s of flow (0.13 % in this one)
@@ -121,7 +121,7 @@ def test_base_stress_ratio_is_tan_theta(flowing):
     in_window = window(run_file)
     ratio = float(np.mean(run_file.series["base_shear_stress"][in_window])
                   / np.mean(run_file.series["base_normal_stress"][in_window]))
-    # the tolerance; the deviation is the bed's mean acceleration over the window relative to
+    # a 3 % tolerance; the deviation is the bed's mean acceleration over the window relative to
     # g sin(theta) (exactly: see test_base_impulses_account_for_the_change_of_momentum), measured
     # at most 2.0 % in the 0.4 s windows of this chute ending between 1.2 and 2.0 s (0.2 % in this one)
     assert abs(ratio) == pytest.approx(tan_theta, rel=0.03)

@@ -1,4 +1,4 @@
-"""Gravity and density scaling of a whole chute run (issue 4, item 4).
+"""Gravity and density scaling of a whole chute run (the letter's g and rho_p variations).
 
 With e = 0 the chute has no material time or stress scale besides g, d_p and
 rho_p: in units of d_p, sqrt(d_p / g) and rho_p g d_p, a run at other g or

@@ -1,4 +1,4 @@
-"""Issue 4, test (a): refitting data/ gives the slip law we publish, and how it compares with the letter's.
+"""Refitting data/ gives the slip law we publish, and how it compares with the letter's.
 
 ``data/processed/paper/slip_law.json`` is the published fit, written by ``make campaign``
 (``granular-slip fit --preset paper -o data/processed/paper/slip_law.json``) and quoted by the
@@ -6,8 +6,8 @@ report. Refitting the committed runs must give it back: the bootstrap is seeded,
 intervals are reproduced to the least-squares solver's tolerance (REFIT_TOLERANCE); a shape with
 fewer than 3 steady, flowing runs has no fit, and then the published file must say so too.
 
-The letter's law counts as reproduced when A is within 15 % and B within 0.05 of its values (the
-issue's aim, ``LETTER_TOLERANCE_A``, ``LETTER_TOLERANCE_B``). Where it is not, the disagreement
+The letter's law counts as reproduced when A is within 15 % and B within 0.05 of its values
+(``LETTER_TOLERANCE_A``, ``LETTER_TOLERANCE_B``). Where it is not, the disagreement
 must be a measured one: the letter's A or B must lie outside our 95 % interval, otherwise the fit is
 only under-resolved and the test fails.
 """
@@ -23,7 +23,7 @@ PUBLISHED = ROOT / "data" / "processed" / "paper" / "slip_law.json"
 SHAPES = ("elongated", "regular")
 #: Relative agreement of a refit with the published fit. scipy's curve_fit stops at a relative step
 #: of 1.5e-8 (its xtol), so another numpy or scipy reaches a slightly different point: numpy 2.4.6
-#: and scipy 1.17.1 (tenth session) refit A, B and their intervals 2e-9 from the published values,
+#: and scipy 1.17.1 refit A, B and their intervals 2e-9 from the published values,
 #: whose earlier rel 1e-9 they failed. One run more or less moves A by more than 1e-3.
 REFIT_TOLERANCE = 1e-6
 

@@ -1,4 +1,4 @@
-"""Issue 4, test (b): the quick campaign, run from scratch, recovers its published slip law.
+"""The quick campaign, run from scratch, recovers its published slip law.
 
 Runs the whole ``quick`` preset (6 runs of 153 grains, 10 s of flow each; about 7 minutes on two
 cores) into a temporary data/ directory, as ``make campaign-quick`` does, and fits it.
