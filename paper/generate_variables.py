@@ -632,7 +632,7 @@ def scaling_markdown(rows, base):
 
 
 def quick_markdown():
-    """The quick campaign's slip law (test (b) of issue 4) beside the paper campaign's, per shape, from
+    """The quick campaign's slip law (the quick-campaign test's) beside the paper campaign's, per shape, from
     their published ``slip_law.json``."""
     laws = {name: paths.processed(name) / "slip_law.json" for name in ("quick", "paper")}
     if not all(path.exists() for path in laws.values()):
@@ -662,7 +662,7 @@ def quick_markdown():
 
 
 def replicas_markdown():
-    """The quick law's scatter between realisations (the tolerance of test (b)), from
+    """The quick law's scatter between realisations (the tolerance of the quick-campaign test), from
     ``data/processed/quick/replicas.json``: per shape, every seed's A and B, their mean and standard
     deviation, the prediction interval of one more realisation, and the runs left out (jammed)."""
     path = paths.processed("quick") / "replicas.json"
@@ -686,11 +686,11 @@ def replicas_markdown():
     return ("**Scatter between realisations.** The same six runs, deposited from seeds " + seeds
             + " (seed 0 is the quick campaign above; `make campaign-replicas`), each seed fitted on its own. "
             f"The interval is the {confidence:.0%} Student prediction interval of one more realisation: "
-            "test (b) asserts that a quick campaign run from scratch lands in it.\n\n" + "\n".join(lines) + "\n")
+            "the quick-campaign test (`tests/validation/test_quick_campaign_slip_law.py`) asserts that a quick campaign run from scratch lands in it.\n\n" + "\n".join(lines) + "\n")
 
 
 def elliptic_factors_markdown(table, factors):
-    """A and B per elliptic factor of the elongated pentagons (issue 4, item 3), from the fit table.
+    """A and B per elliptic factor of the elongated pentagons, from the fit table.
 
     Parameters
     ----------
