@@ -131,10 +131,10 @@ def test_separation_of_parallel_faces_is_their_distance(n_sides, gap):
     apothem = -base[:, 1].min()
     below = rotate(base, np.pi) if n_sides == 5 else base  # flat face on top
     for _ in range(20):
-        turn, slide = rng.uniform(0, 2 * np.pi), rng.uniform(-0.3, 0.3) * D
+        rotation, slide = rng.uniform(0, 2 * np.pi), rng.uniform(-0.3, 0.3) * D
         centres = np.array([[0.0, 0.0], [slide, 2 * apothem + gap]])
-        detector = make_detector([rotate(below, turn), rotate(base, turn)])
-        detector.detect(np.ascontiguousarray(rotate(centres, turn) + 0.2), np.zeros(2), ALERT)
+        detector = make_detector([rotate(below, rotation), rotate(base, rotation)])
+        detector.detect(np.ascontiguousarray(rotate(centres, rotation) + 0.2), np.zeros(2), ALERT)
         separation = _narrow.pair_separation(detector.world_vertices, detector.world_normals,
                                              detector.offsets, 0, 1, 0.0)
         distance = Polygon(detector.world_vertices[:n_sides]).distance(Polygon(detector.world_vertices[n_sides:]))
@@ -180,19 +180,19 @@ def test_keys_identify_points(random_pairs):
     assert np.unique(keys).shape == keys.shape
 
 
-def pressed_pair(lower, upper, overlap, slide, turn, swap=False):
+def pressed_pair(lower, upper, overlap, slide, rotation, swap=False):
     """Bodies ``lower`` (flat face on top) and ``upper`` (lowest point above it)
     pressed by ``overlap`` along y, ``upper`` moved by ``slide`` along x, the
-    whole scene rotated by ``turn``. Returns (contacts, positions, up)."""
+    whole scene rotated by ``rotation``. Returns (contacts, positions, up)."""
     top = lower[:, 1].max()
     centres = np.array([[0.0, 0.0], [slide, top - upper[:, 1].min() - overlap]])
-    shapes = [rotate(lower, turn), rotate(upper, turn)]
-    centres = rotate(centres, turn) + [0.3, -0.1]
+    shapes = [rotate(lower, rotation), rotate(upper, rotation)]
+    centres = rotate(centres, rotation) + [0.3, -0.1]
     if swap:
         shapes, centres = shapes[::-1], centres[::-1]
     positions = np.ascontiguousarray(centres)
     contacts = make_detector(shapes).detect(positions, np.zeros(2), ALERT)
-    return contacts, positions, np.array([-np.sin(turn), np.cos(turn)])
+    return contacts, positions, np.array([-np.sin(rotation), np.cos(rotation)])
 
 
 def square(side):
@@ -200,11 +200,11 @@ def square(side):
 
 
 @pytest.mark.parametrize("swap", [False, True])
-@pytest.mark.parametrize("turn", [0.0, 0.7, 2.9])
+@pytest.mark.parametrize("rotation", [0.0, 0.7, 2.9])
 @pytest.mark.parametrize("slide", [0.0, 0.31 * D, -0.45 * D])
-def test_face_on_face_squares_give_two_equal_points(swap, turn, slide):
+def test_face_on_face_squares_give_two_equal_points(swap, rotation, slide):
     overlap = 1e-3 * D
-    contacts, positions, up = pressed_pair(square(D), square(D), overlap, slide, turn, swap)
+    contacts, positions, up = pressed_pair(square(D), square(D), overlap, slide, rotation, swap)
     assert contacts.n_contacts == 2
     # both ends of the shared face, at the same depth
     np.testing.assert_allclose(contacts.gaps, -overlap, rtol=0, atol=1e-12 * D)
@@ -215,11 +215,11 @@ def test_face_on_face_squares_give_two_equal_points(swap, turn, slide):
 
 
 @pytest.mark.parametrize("swap", [False, True])
-@pytest.mark.parametrize("turn", [0.0, 1.3])
-def test_face_on_face_pentagons_give_two_equal_points(swap, turn):
+@pytest.mark.parametrize("rotation", [0.0, 1.3])
+def test_face_on_face_pentagons_give_two_equal_points(swap, rotation):
     pentagon = regular_polygon(5, D)  # flat face at the bottom
     overlap = 2e-3 * D
-    contacts, _, up = pressed_pair(rotate(pentagon, np.pi), pentagon, overlap, 0.1 * D, turn, swap)
+    contacts, _, up = pressed_pair(rotate(pentagon, np.pi), pentagon, overlap, 0.1 * D, rotation, swap)
     assert contacts.n_contacts == 2
     np.testing.assert_allclose(contacts.gaps, -overlap, rtol=0, atol=1e-12 * D)
     np.testing.assert_allclose(contacts.normals, [-up if swap else up] * 2, rtol=0, atol=1e-14)

@@ -14,7 +14,7 @@ BAD_POLYGONS = {
     "reflex": ([[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]], "convex"),
     "clockwise reflex": ([[0.0, 0.0], [0.0, 2.0], [2.0, 2.0], [1.0, 0.5], [2.0, 0.0]], "convex"),
     "bow tie": ([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]], "convex"),
-    # every turn is convex, but the loop winds twice
+    # every vertex angle is convex, but the loop winds twice
     "pentagram": (PENTAGRAM, "not a simple polygon"),
     "repeated vertex": ([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], "degenerate"),
     "collinear triple": ([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], "degenerate"),
