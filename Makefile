@@ -45,7 +45,7 @@ campaign-quick: $(BUILT)
 	$(VENV)/bin/granular-slip campaign quick --jobs 2
 	$(VENV)/bin/granular-slip fit --preset quick -o data/processed/quick/slip_law.json
 
-# other realisations of the quick runs (seeds 1-4, about 70 core-minutes): the scatter test (b) is stated by
+# other realisations of the quick runs (seeds 1-4, about 70 core-minutes): the scatter the quick-campaign test is stated by
 campaign-replicas: $(BUILT)
 	$(VENV)/bin/granular-slip campaign quick-replicas --jobs 2
 	$(VENV)/bin/granular-slip replicas quick quick-replicas -o data/processed/quick/replicas.json
