@@ -127,6 +127,75 @@ def shear_rate_exponent(y, solid_fraction, shear_rate, *, wall_band=WALL_BAND, s
     return ShearRateFit(float(exponent), float(np.exp(log_prefactor)), surface, int(np.count_nonzero(chosen)))
 
 
+@dataclass(frozen=True)
+class BagnoldFit:
+    """v_x(y) = wall_velocity + c (h^(3/2) - (h - y)^(3/2)), fitted to the bulk of a profile.
+
+    Attributes
+    ----------
+    wall_velocity : float
+        The fit at y = 0, in the profile's velocity unit.
+    wall_shear_rate : float
+        Its slope at y = 0, (3/2) c h^(1/2), in velocity units per d.
+    surface : float
+        The free surface h [d].
+    n_slabs : int
+    """
+
+    wall_velocity: float
+    wall_shear_rate: float
+    surface: float
+    n_slabs: int
+
+
+def bagnold_fit(y, velocity_x, solid_fraction, *, wall_band=WALL_BAND, surface_band=SURFACE_BAND):
+    """Fit Bagnold's velocity profile to the slabs between the wall band and the surface band.
+
+    Linear least squares in (v0, c) of v_x = v0 + c (h^(3/2) - (h - y)^(3/2)), h the free
+    surface (:func:`free_surface`), over the slabs with ``wall_band`` <= y <= h - ``surface_band``
+    and a finite velocity: the bulk profile extended down to the wall.
+
+    Parameters
+    ----------
+    y : ndarray of shape (n_slabs,)
+        Slab centres [d].
+    velocity_x, solid_fraction : ndarray of shape (n_slabs,)
+        Profiles (NaN velocity in empty slabs).
+    wall_band, surface_band : float
+        [d], >= 0.
+
+    Returns
+    -------
+    BagnoldFit
+
+    Raises
+    ------
+    ValueError
+        Negative bands, or fewer than :data:`MIN_SLABS` slabs to fit.
+
+    >>> import numpy as np
+    >>> y = np.arange(0.5, 40.0)
+    >>> phi = np.where(y < 30.0, 0.75, 0.0)
+    >>> v = np.where(y < 30.0, 0.2 + 0.01 * (30.0 ** 1.5 - np.clip(30.0 - y, 0, None) ** 1.5), np.nan)
+    >>> fit = bagnold_fit(y, v, phi)
+    >>> round(fit.wall_velocity, 9), round(fit.wall_shear_rate, 9)
+    (0.2, 0.082158384)
+    """
+    if not (wall_band >= 0 and surface_band >= 0):
+        raise ValueError(f"bagnold_fit: wall_band and surface_band must be >= 0 (diameters), "
+                         f"got {wall_band!r}, {surface_band!r}")
+    y = np.asarray(y, dtype=np.float64)
+    vx = np.asarray(velocity_x, dtype=np.float64)
+    surface = free_surface(y, solid_fraction)
+    chosen = (y >= wall_band) & (y <= surface - surface_band) & np.isfinite(vx)
+    if np.count_nonzero(chosen) < MIN_SLABS:
+        raise ValueError(f"bagnold_fit: {np.count_nonzero(chosen)} slabs between {wall_band} d and "
+                         f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
+    design = np.column_stack((np.ones(np.count_nonzero(chosen)), surface ** 1.5 - (surface - y[chosen]) ** 1.5))
+    (v0, c), *_ = np.linalg.lstsq(design, vx[chosen], rcond=None)
+    return BagnoldFit(float(v0), float(1.5 * c * np.sqrt(surface)), surface, int(np.count_nonzero(chosen)))
+
+
 #: Definitions of the wall shear rate gamma_dot_w compared by :func:`wall_shear_rates`: bands of slab
 #: centres in diameters (least-squares slope, :func:`granular_slip.sampling.band_shear_rate`); the
 #: campaign's is :data:`granular_slip.sampling.SHEAR_RATE_BAND`.

@@ -1,0 +1,231 @@
+"""What moves the slip law: every convention and simulation setting, fitted and scored against the letter.
+
+Two tables, both from committed processed data (``data/processed/<preset>/runs.csv`` and
+``profiles/``):
+
+* :func:`analysis_table`: the paper campaign's published fit sets (regular pentagons, elongated
+  ones of the base factor) under every reading of :func:`granular_slip.analysis.conventions.all_conventions`;
+* :func:`simulation_table`: the simulation settings (:data:`STUDIES`), each against the paper runs of
+  the same grains and mu_pw, under the package's reading and the chosen one.
+
+The choice follows the decision rule of ``data/README.md``: on the regular pentagons, the reading of
+lowest :func:`~granular_slip.analysis.conventions.letter_score` whose wall inertial numbers stay
+within the letter's range (upper end :data:`LETTER_MAX_INERTIAL_NUMBER` with a 20 % margin). The
+score's floors are the scatter between realisations of the quick campaign's fits
+(``processed/quick/replicas.json``).
+"""
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from granular_slip.analysis.conventions import PACKAGE_CONVENTION, Convention, all_conventions, fit_convention, letter_score
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, partition_runs
+from granular_slip.campaign import read_rows
+from granular_slip.io.atomic import atomic_write
+
+#: The letter's wall inertial numbers span 5e-3 to 0.15; the rule allows 20 % over the upper end.
+LETTER_MAX_INERTIAL_NUMBER = 0.15
+INERTIAL_NUMBER_MARGIN = 1.2
+#: The published elongated fit's elliptic factor.
+BASE_FACTOR = 1.5
+
+
+@dataclass(frozen=True)
+class Study:
+    """A simulation setting: the runs of ``preset`` with ``shape`` and ``elliptic_factor``, against the
+    paper runs of the same grains (and the paper's vertex placement) at the same mu_pw."""
+
+    hypothesis: str
+    setting: str
+    preset: str
+    shape: str
+    elliptic_factor: float
+
+
+#: The simulation settings of the convention study.
+STUDIES = (
+    Study("H4", "LMGC90's example numerics (dt √(g/d) 0.05, QM/16 1.666e-3, ≤ 1000 sweeps, alert 0.36 d)",
+          "lmgc90-example-numerics", "regular", 1.0),
+    Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
+    Study("H3", "vertex 0 on the major axis, elliptic factor 2", "major-axis-pentagons", "elongated", 2.0),
+)
+
+
+def scatter_floors(replicas_json):
+    """(relative sd of A, sd of B) by shape over the quick campaign's realisations.
+
+    Parameters
+    ----------
+    replicas_json : path
+        ``processed/quick/replicas.json`` (:func:`granular_slip.analysis.replicas.replica_table`).
+
+    Returns
+    -------
+    dict of str to tuple of float
+    """
+    table = json.loads(Path(replicas_json).read_text())
+    return {shape: (entry["A_sd"] / entry["A_mean"], entry["B_sd"]) for shape, entry in table.items()
+            if shape in LETTER_SLIP_LAWS}
+
+
+def _profiles(processed, rows):
+    out = []
+    for row in rows:
+        with np.load(Path(processed) / "profiles" / f"{row['name']}.npz") as data:
+            out.append({key: data[key] for key in ("y", "velocity", "omega", "solid_fraction")})
+    return out
+
+
+def _record(fit, shape, floors, **columns):
+    floor_A, floor_B = floors[shape]
+    return {**columns, "shape": shape, "slip_velocity": fit.convention.slip_velocity,
+            "shear_rate": fit.convention.shear_rate, "strain_rate": fit.convention.strain_rate,
+            "n_runs": fit.n_runs, "n_points": fit.n_points, "A": fit.A, "A_low": fit.A_ci[0], "A_high": fit.A_ci[1],
+            "B": fit.B, "B_low": fit.B_ci[0], "B_high": fit.B_ci[1],
+            "I_w_min": fit.inertial_number[0], "I_w_max": fit.inertial_number[1],
+            "rolling_over_sliding_min": fit.rolling_over_sliding[0],
+            "rolling_over_sliding_max": fit.rolling_over_sliding[1],
+            "flow_rate_excess_max": fit.flow_rate_excess[1],
+            "score": letter_score(fit, shape, floor_A=floor_A, floor_B=floor_B)}
+
+
+def analysis_table(processed_dir, floors, *, n_bootstrap=2000):
+    """Every reading of the paper campaign's published fit sets.
+
+    Parameters
+    ----------
+    processed_dir : path
+        ``data/processed`` (holds ``paper/``).
+    floors : dict
+        :func:`scatter_floors`.
+    n_bootstrap : int
+
+    Returns
+    -------
+    list of dict
+        One row per (shape, convention): the columns of :func:`_record`.
+    """
+    paper = Path(processed_dir) / "paper"
+    rows = read_rows(paper / "runs.csv")
+    table = []
+    for shape, factor in (("regular", 1.0), ("elongated", BASE_FACTOR)):
+        fitted = partition_runs(rows, shape=shape, elliptic_factor=factor)[0]
+        profiles = _profiles(paper, fitted)
+        for convention in all_conventions():
+            fit = fit_convention(fitted, profiles, convention, n_bootstrap=n_bootstrap)
+            table.append(_record(fit, shape, floors, elliptic_factor=factor))
+    return table
+
+
+def chosen_convention(table):
+    """The decision rule's reading: the lowest regular score with I_w within the letter's range.
+
+    Parameters
+    ----------
+    table : list of dict
+        :func:`analysis_table`.
+
+    Returns
+    -------
+    Convention
+    """
+    limit = LETTER_MAX_INERTIAL_NUMBER * INERTIAL_NUMBER_MARGIN
+    eligible = [row for row in table if row["shape"] == "regular" and math.isfinite(row["score"])
+                and row["I_w_max"] <= limit]
+    if not eligible:
+        raise ValueError(f"chosen_convention: no regular reading keeps I_w <= {limit:g}")
+    best = min(eligible, key=lambda row: row["score"])
+    return Convention(best["shear_rate"], best["slip_velocity"], best["strain_rate"])
+
+
+def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_bootstrap=2000):
+    """Each simulation setting beside the paper runs of the same grains and mu_pw.
+
+    Parameters
+    ----------
+    processed_dir : path
+    floors : dict
+        :func:`scatter_floors`.
+    conventions : sequence of Convention
+        Readings to fit each set under.
+    studies : sequence of Study
+    n_bootstrap : int
+
+    Returns
+    -------
+    list of dict
+        Per (study, set, convention): ``hypothesis``, ``setting``, ``runs`` ("setting" or "paper"),
+        ``wall_hours`` (the set's simulation cost) and the columns of :func:`_record`; a study
+        whose preset has no finished run is left out.
+    """
+    processed_dir = Path(processed_dir)
+    paper_rows = read_rows(processed_dir / "paper" / "runs.csv")
+    table = []
+    for study in studies:
+        csv_path = processed_dir / study.preset / "runs.csv"
+        if not csv_path.exists():
+            continue
+        rows = partition_runs(read_rows(csv_path), shape=study.shape, elliptic_factor=study.elliptic_factor)[0]
+        if not rows:
+            continue
+        mu_pw = {row["mu_pw"] for row in rows}
+        reference = [row for row in partition_runs(paper_rows, shape=study.shape,
+                                                   elliptic_factor=study.elliptic_factor)[0]
+                     if row["mu_pw"] in mu_pw and row["angle_deg"] == rows[0]["angle_deg"]
+                     and row["height"] == rows[0]["height"] and row["gravity"] == rows[0]["gravity"]
+                     and row["density"] == rows[0]["density"]]
+        for label, chosen, directory in (("setting", rows, processed_dir / study.preset),
+                                         ("paper", reference, processed_dir / "paper")):
+            profiles = _profiles(directory, chosen)
+            for convention in conventions:
+                fit = fit_convention(chosen, profiles, convention, n_bootstrap=n_bootstrap)
+                table.append(_record(fit, study.shape, floors, hypothesis=study.hypothesis, setting=study.setting,
+                                     runs=label, elliptic_factor=study.elliptic_factor,
+                                     wall_hours=sum(row["wall_seconds"] for row in chosen) / 3600))
+    return table
+
+
+def write_table(path, table):
+    """Write a list of dicts as CSV (columns in first-seen order, floats with 6 significant digits)."""
+    columns = list(dict.fromkeys(key for row in table for key in row))
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in table:
+        writer.writerow({key: f"{value:.6g}" if isinstance(value, float) else value for key, value in row.items()})
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(path) as temporary:
+        Path(temporary).write_text(buffer.getvalue())
+
+
+def build(processed_dir, out_dir, *, n_bootstrap=2000):
+    """Write ``analysis.csv``, ``simulation.csv`` and ``decision.json`` into ``out_dir``.
+
+    Returns
+    -------
+    dict
+        The decision: the chosen reading and its fits of the paper campaign's two shapes.
+    """
+    processed_dir, out_dir = Path(processed_dir), Path(out_dir)
+    floors = scatter_floors(processed_dir / "quick" / "replicas.json")
+    analysis = analysis_table(processed_dir, floors, n_bootstrap=n_bootstrap)
+    chosen = chosen_convention(analysis)
+    simulation = simulation_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
+    write_table(out_dir / "analysis.csv", analysis)
+    write_table(out_dir / "simulation.csv", simulation)
+    fits = {row["shape"]: row for row in analysis if Convention(row["shear_rate"], row["slip_velocity"],
+                                                                row["strain_rate"]) == chosen}
+    decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
+                           "strain_rate": chosen.strain_rate, "label": chosen.label},
+                "inertial_number_limit": LETTER_MAX_INERTIAL_NUMBER * INERTIAL_NUMBER_MARGIN,
+                "floors": {shape: {"A_relative": a, "B": b} for shape, (a, b) in floors.items()},
+                "fits": fits}
+    with atomic_write(out_dir / "decision.json") as temporary:
+        Path(temporary).write_text(json.dumps(decision, indent=1, sort_keys=True, default=float) + "\n")
+    return decision
