@@ -24,7 +24,8 @@ GENERATED = PAPER / "_generated"
 VARIABLES_JSON = GENERATED / "variables.json"
 TABLE_MD = GENERATED / "table.md"
 #: The figure scripts, in the order of the letter.
-FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", "fig4_master_curve.py", "tradeoff.py",
+FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", "fig4_master_curve.py", "attribution.py",
+                  "tradeoff.py",
                   "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py")
 
 

@@ -732,13 +732,16 @@ def _sampled_spans(run, config):
     return ", ".join(spans) or "none"
 
 
-def window_summaries(config, path, window, ends):
+def window_summaries(config, path, window, ends, *, every_sample=True):
     """Summaries of the windows ``[end - window, end]`` of a complete run file, each as if the run
     had ended there: whether its window averages have converged in time.
 
     Each window is summarized by :func:`summarize` from the run's frames inside it and its series
     up to ``end``; the window ending with the run is the run's own summary. The run must keep
-    frames of every sample over every window asked for (:func:`window_covered`).
+    frames of every sample over every window asked for (:func:`window_covered`), unless
+    ``every_sample`` is False: a window is then summarized from the frames it holds, every sample
+    inside the run's own averaging window and its snapshots (every ``run.snapshot_interval``)
+    before it, which reads the transient after the tilt at a coarser sampling.
 
     Parameters
     ----------
@@ -750,12 +753,14 @@ def window_summaries(config, path, window, ends):
         Duration of each window [s], > 0.
     ends : sequence of float
         Flow times the windows end at [s], each window covered by the frames (:func:`window_covered`).
+    every_sample : bool
+        Require a frame of every sample in each window.
 
     Returns
     -------
     list of dict
         One summary per end, in order (as :func:`summarize`'s, with ``_profiles`` and
-        ``_profile_sem``), each with ``window_end`` [s].
+        ``_profile_sem``), each with ``window_end`` [s] and ``window_frames``, the frames averaged.
 
     Raises
     ------
@@ -769,14 +774,17 @@ def window_summaries(config, path, window, ends):
     data = config.to_dict()
     summaries = []
     for end in ends:
-        if not window_covered(run, config, window, end):
+        if every_sample and not window_covered(run, config, window, end):
             raise ValueError(f"ends: the window of {window:g} s ending at {end!r} s must lie in the run "
                              f"(0 to {config.run.duration:g} s) where its frames hold every sample: "
                              f"{_sampled_spans(run, config)} s")
         settings = RunConfig.from_dict({**data, "run": {**data["run"], "duration": end, "averaging_window": window}})
         kept = series_all["time"] <= end * (1 + 1e-12)
+        frames = len(window_indices(run.frames, run.frames[0].time, settings))
+        if frames == 0:
+            raise ValueError(f"ends: the window of {window:g} s ending at {end!r} s holds no frame of the run")
         summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()})
-        summaries.append({"window_end": float(end), **summary})
+        summaries.append({"window_end": float(end), "window_frames": frames, **summary})
     return summaries
 
 

@@ -222,6 +222,24 @@ def _campaign(args):
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
 
 
+def _attribution(args):
+    from granular_slip.analysis.attribution import build, transient_table, write_table
+
+    data = Path(args.data)
+    out = data / "processed" / "attribution" if args.output is None else Path(args.output)
+    decision = build(data / "processed", out, n_bootstrap=args.bootstrap)
+    for shape, fit in sorted(decision["fits"].items()):
+        print(f"{shape}: A = {fit['A']:.3g} [{fit['A_low']:.3g}, {fit['A_high']:.3g}], B = {fit['B']:.3g} "
+              f"[{fit['B_low']:.3g}, {fit['B_high']:.3g}] ({fit['n_points']} of {fit['n_runs']} runs)")
+    print(f"chosen reading: {decision['chosen']['label']}")
+    if args.transient:
+        table = transient_table(data)
+        if not table:
+            raise CommandError(f"attribution --transient: no complete run file of the studies in {data / 'runs'}", 1)
+        write_table(out / "transient.csv", table)
+    print(f"wrote {out}")
+
+
 def _carry(args):
     from granular_slip.carry import pack, unpack
 
@@ -367,6 +385,18 @@ def build_parser():
     replicas.add_argument("--data", default="data", metavar="DIR")
     replicas.add_argument("-o", "--output", metavar="REPLICAS.json", help="write the JSON object to this file (atomically)")
     replicas.set_defaults(handler=_replicas)
+
+    attribution = commands.add_parser(
+        "attribution", help="the slip law under every reading and simulation setting, scored against the letter's")
+    attribution.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")
+    attribution.add_argument("-o", "--output", metavar="DIR",
+                             help="where to write analysis.csv, simulation.csv, decision.json "
+                                  "(default DIR/processed/attribution)")
+    attribution.add_argument("--bootstrap", type=int, default=2000, help="bootstrap resamples per fit (default 2000)")
+    attribution.add_argument("--transient", action="store_true",
+                             help="also read the transient after the tilt from the studies' run files in "
+                                  "DIR/runs/ (transient.csv)")
+    attribution.set_defaults(handler=_attribution)
 
     carry = commands.add_parser("carry", help="pack unfinished runs small enough to commit, or unpack them")
     carry.add_argument("action", choices=("pack", "unpack"),

@@ -25,7 +25,11 @@ import numpy as np
 
 from granular_slip.analysis.conventions import PACKAGE_CONVENTION, Convention, all_conventions, fit_convention, letter_score
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, partition_runs
-from granular_slip.campaign import read_rows
+from granular_slip.analysis.transient import transient_readings
+from granular_slip.campaign import preset_configs, read_rows
+from granular_slip.chute_run import complete_run
+from granular_slip.config import RunConfig
+from granular_slip.io.runfile import RunFileError, load_run
 from granular_slip.io.atomic import atomic_write
 
 #: The letter's wall inertial numbers span 5e-3 to 0.15; the rule allows 20 % over the upper end.
@@ -187,6 +191,38 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
                 table.append(_record(fit, study.shape, floors, hypothesis=study.hypothesis, setting=study.setting,
                                      runs=label, elliptic_factor=study.elliptic_factor,
                                      wall_hours=sum(row["wall_seconds"] for row in chosen) / 3600))
+    return table
+
+
+def transient_table(data_dir, *, studies=STUDIES):
+    """The transient readings (:func:`~granular_slip.analysis.transient.transient_readings`) of every
+    complete run file of the studies' presets under ``data_dir/runs/``, under the package's reading and
+    the chosen one (``data_dir/processed/attribution/decision.json``, or the package's alone without it).
+
+    Returns
+    -------
+    list of dict
+        The rows of each run, with ``preset`` and ``name`` first.
+    """
+    data_dir = Path(data_dir)
+    conventions = [PACKAGE_CONVENTION]
+    decision = data_dir / "processed" / "attribution" / "decision.json"
+    if decision.exists():
+        chosen = json.loads(decision.read_text())["chosen"]
+        conventions.append(Convention(chosen["shear_rate"], chosen["slip_velocity"], chosen["strain_rate"]))
+    table = []
+    for preset in dict.fromkeys(study.preset for study in studies):
+        for name in preset_configs(preset):
+            path = data_dir / "runs" / preset / f"{name}.h5"
+            # the configuration the file ran (a lengthened run's is longer than the preset's)
+            try:
+                config = RunConfig.from_toml(load_run(path).config_toml)
+            except RunFileError:
+                continue
+            if complete_run(path, config) is None:
+                continue
+            table += [{"preset": preset, "name": name, **row}
+                      for row in transient_readings(config, path, conventions)]
     return table
 
 

@@ -1,0 +1,102 @@
+"""What moves the slip law: the A-B plane of every reading and simulation setting against the letter.
+
+Reads data/processed/attribution/analysis.csv and simulation.csv (``granular-slip attribution``);
+writes figures/out/attribution.png and .pdf. Left: the regular pentagons, right: the elongated
+ones. Stars: the letter's (A, B); a filled circle: the package's reading of the paper campaign;
+grey points: every other reading (95 % bootstrap intervals), the decision rule's choice ringed;
+squares: the simulation settings under the package's reading (open) and the chosen one (filled),
+each beside the paper runs of the same mu_pw (crosses). A is on a log axis. A reading with a
+positive slip number in fewer than half of the runs is not drawn.
+"""
+import csv
+import json
+import math
+import sys
+
+import common
+import paths
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS
+
+STEM = "attribution"
+ATTRIBUTION = paths.PROCESSED / "attribution"
+SETTING_COLOURS = ("C1", "C2", "C4", "C5")
+
+
+def _rows(name):
+    path = ATTRIBUTION / name
+    if not path.exists():
+        return []
+    rows = []
+    for row in csv.DictReader(path.open()):
+        for key, value in row.items():
+            try:
+                row[key] = float(value)
+            except ValueError:
+                row[key] = {"True": True, "False": False}.get(value, value)
+        rows.append(row)
+    return rows
+
+
+def _is_package(row):
+    return row["shear_rate"] == "layers 2-4" and row["slip_velocity"] == "base grains" and not row["strain_rate"]
+
+
+#: A reading whose slip number is positive in fewer than this fraction of the runs is not drawn.
+MIN_POINT_FRACTION = 0.5
+
+
+def _point(axes, row, **style):
+    if not (math.isfinite(row["A"]) and math.isfinite(row["B"])) or row["n_points"] < MIN_POINT_FRACTION * row["n_runs"]:
+        return
+    error_A = [[row["A"] - row["A_low"]], [row["A_high"] - row["A"]]]
+    error_B = [[row["B"] - row["B_low"]], [row["B_high"] - row["B"]]]
+    axes.errorbar([row["A"]], [row["B"]], xerr=error_A, yerr=error_B, elinewidth=0.5, capsize=0, **style)
+
+
+def main():
+    analysis, simulation = _rows("analysis.csv"), _rows("simulation.csv")
+    if not analysis:
+        print(f"{ATTRIBUTION / 'analysis.csv'} is missing: run granular-slip attribution first", file=sys.stderr)
+        return 1
+    chosen = json.loads((ATTRIBUTION / "decision.json").read_text())["chosen"]
+    figure = common.new_figure(width=6.9, height=3.2)
+    panels = figure.subplots(1, 2)
+    for axes, shape in zip(panels, ("regular", "elongated")):
+        rows = [row for row in analysis if row["shape"] == shape]
+        for row in rows:
+            if _is_package(row):
+                _point(axes, row, fmt="o", color="k", ms=5, zorder=4, label="package reading")
+            elif all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate")):
+                _point(axes, row, fmt="o", color="C3", mfc="none", ms=8, mew=1.2, zorder=4,
+                       label="chosen reading (decision rule)")
+            else:
+                _point(axes, row, fmt=".", color="0.65", ms=3, zorder=1)
+        settings = sorted({row["setting"] for row in simulation if row["shape"] == shape})
+        for colour, setting in zip(SETTING_COLOURS, settings):
+            for row in simulation:
+                if row["setting"] != setting or row["shape"] != shape:
+                    continue
+                package = _is_package(row)
+                if row["runs"] == "paper":
+                    _point(axes, row, fmt="x", color=colour, ms=5, zorder=3)
+                else:
+                    _point(axes, row, fmt="s", color=colour, mfc="none" if package else colour, ms=5, zorder=3,
+                           label=f"{row['hypothesis']}: {setting}" if package else None)
+        A, B = LETTER_SLIP_LAWS[shape]
+        axes.plot([A], [B], "*", color="C3", ms=12, zorder=5, label=f"letter (A = {A:g}, B = {B:g})")
+        axes.set_xscale("log")
+        axes.set_xlabel("A")
+        axes.set_ylabel("B")
+        axes.set_title(f"{shape} pentagons", fontsize=8)
+        axes.legend(fontsize=4.5, loc="best")
+    common.footer(figure, "Grey: every reading of γ̇ and v_slip (granular_slip.analysis.conventions) of the paper "
+                          "campaign's fitted runs. Squares: simulation settings (open: package reading, filled: "
+                          "chosen reading); crosses: the paper runs of the same μ_pw under the same two readings. "
+                          "Bars: 95 % bootstrap intervals. Readings positive in fewer than half of the runs (a bulk "
+                          "profile extended to the wall below zero) are not drawn.")
+    common.save(figure, STEM)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
