@@ -80,7 +80,7 @@ class Preset:
 #: * Cell and solver: a 20 d cell and the ``fast`` solver preset (tolerance 1e-3). The 40 d cell
 #:   at tolerance 1e-4 costs 1.8 core-hours per H = 30 d run (data/processed/probes/base_L40_tol1e-4),
 #:   which puts the 41 runs out of reach; the 20 d cell halves the bodies, and on the
-#:   convergence front (issue 5) tolerance 1e-3 costs half of 1e-4 with no trend of the slip
+#:   convergence front (bench/steady_front.py) tolerance 1e-3 costs half of 1e-4 with no trend of the slip
 #:   number, phi or the stress ratio beyond the run-to-run scatter. The base case is run both ways
 #:   and compared in data/README.md, so the choice is a measurement, not an assumption.
 PAPER_BASE = {
@@ -168,7 +168,7 @@ PRESETS = {
     ),
 }
 # Other realisations of the quick runs: the same cells, deposited from other seeds. Their spread
-# is the run-to-run scatter that test (b) of issue 4 states its tolerance by.
+# is the run-to-run scatter that the quick-campaign test states its tolerance by.
 PRESETS["quick-replicas"] = Preset(
     description="the quick preset's runs deposited from seeds " + ", ".join(map(str, REPLICA_SEEDS)),
     base=PRESETS["quick"].base,

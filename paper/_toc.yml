@@ -4,5 +4,6 @@ chapters:
   - file: method
   - file: results
   - file: comparison
+  - file: attribution
   - file: runs
   - file: tradeoff

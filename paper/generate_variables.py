@@ -43,6 +43,9 @@ from granular_slip.io.atomic import atomic_write  # noqa: E402
 from granular_slip.presets import SOLVER_PRESETS, measured_setting  # noqa: E402
 from granular_slip.sampling import SHEAR_RATE_BAND, WallSlip  # noqa: E402
 
+import attribution_page  # noqa: E402  (paper/attribution_page.py: the page 'What moves the slip law')
+from formatting import NOT_AVAILABLE, interval, number, percent  # noqa: E402
+
 #: The letter's claims, as it states them (its slip-law fits are in LETTER_SLIP_LAWS).
 LETTER = {
     "flow_excess": 0.50,        # "the real flow rate ... can be 50 % higher than expected from simple Coulomb sliding"
@@ -58,34 +61,8 @@ LETTER = {
 #: Heights of the slab centres averaged for the stress ratios "near the wall", in diameters:
 #: the band of the wall shear rate (WallSlip's default).
 NEAR_WALL = inspect.signature(WallSlip).parameters["band"].default
-NOT_AVAILABLE = "n/a"
 #: Points needed by the fits of A, B and of theta1, theta2, L.
 MIN_FIT_POINTS = 3
-
-
-def number(value, digits=3):
-    """A number as the book prints it: ``digits`` significant digits, n/a for None or NaN."""
-    if value is None or not math.isfinite(value):
-        return NOT_AVAILABLE
-    if float(value).is_integer() and abs(value) < 1e6:
-        return str(int(value))
-    text = f"{value:.{digits}g}"
-    if "e" in text:  # 1.5e-05 -> 1.5e-5
-        mantissa, exponent = text.split("e")
-        text = f"{mantissa}e{int(exponent)}"
-    return text
-
-
-def interval(pair, digits=3):
-    """An interval as the book prints it, "[low, high]"."""
-    if pair is None:
-        return NOT_AVAILABLE
-    return f"[{number(pair[0], digits)}, {number(pair[1], digits)}]"
-
-
-def percent(value):
-    """A fraction as a percentage, "12 %"."""
-    return NOT_AVAILABLE if value is None or not math.isfinite(value) else f"{100 * value:.0f} %"
 
 
 def small_percent(value):
@@ -911,6 +888,7 @@ def main():
     _write(paths.GENERATED / "scaling.md", scaling_markdown(rows, base))
     _write(paths.GENERATED / "runs.md", runs_markdown(rows, base))
     _write(paths.GENERATED / "variations.md", variations_markdown(rows, base, raw["fits"]))
+    _write(paths.GENERATED / "attribution.md", attribution_page.markdown(paths.PROCESSED / "attribution"))
     return 0
 
 

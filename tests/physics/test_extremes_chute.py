@@ -119,7 +119,7 @@ def test_flat_chute_is_a_static_bed_carrying_its_weight(tmp_path):
     assert summary["steady"]
     assert not summary["flowing"]
     assert run.settled_at_rest
-    # the tolerance, 1e-4; at rest the base impulse equals M g dt up to the change of
+    # the default tolerance, 1e-4; at rest the base impulse equals M g dt up to the change of
     # vertical momentum (measured 6e-13 on the last step, at most 5e-10 per sampling interval)
     assert base_normal_impulse(sim) == pytest.approx(weight_impulse(sim), rel=1e-4)
     weight_stress = float(sim.masses.sum()) * G / (config.chute.length * D)

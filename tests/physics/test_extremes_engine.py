@@ -5,7 +5,7 @@ Every test asserts that
 
 * positions, angles, velocities and angular velocities stay finite;
 * the mean interpenetration over the contacts of every step, mean of
-  max(-gap, 0) over the contacts present, stays <= 1 % d (the issue's bound).
+  max(-gap, 0) over the contacts present, stays <= 1 % d (the bound the engine is held to).
   The Signorini condition with the predicted gap lets a resting contact sink by
   nothing and an impact by at most (1 - theta) dt |u_n| (README), 0.5 % d at
   dt sqrt(g/d) = 0.01 and 1 sqrt(gd); the mean is dominated by resting contacts
@@ -28,7 +28,7 @@ from granular_slip.geometry import polydisperse_polygons, regular_polygon
 from tests.conftest import DIAMETER, GRAVITY, deposit_scene, square
 
 DT = 1e-4  # dt sqrt(g/d) = 0.0099 with d = 1 mm, g = 9.81
-#: The issue's bound on the mean interpenetration over contacts [m].
+#: The bound on the mean interpenetration over contacts [m].
 MEAN_OVERLAP = 0.01 * DIAMETER
 VELOCITY_SCALE = math.sqrt(GRAVITY * DIAMETER)
 
@@ -105,7 +105,7 @@ def test_bed_on_frictionless_base_slides_as_a_block(base_friction):
     # The bed's momentum changes only by gravity and the base's tangential impulses,
     # |r_t| <= mu_pw r_n: the slope is exact for mu_pw = 0 and within mu_pw cot(theta)
     # = 1.7e-6 for mu_pw = 1e-6 even if some base contacts did not slide (measured
-    # 9e-15 and 2e-16). 1e-5 is a thousand times the 1 %.
+    # 9e-15 and 2e-16). 1e-5 is a thousand times the 1 % bound.
     assert slope == pytest.approx(expected, rel=1e-5)
     # As a block: with no shear at the base the contact network of the deposit is
     # the static one in the accelerating frame; spread of v_x over the grains

@@ -1,0 +1,155 @@
+"""The generated part of the report page "What moves the slip law" (paper/attribution.md).
+
+Reads data/processed/attribution/ (``granular-slip attribution``): analysis.csv, simulation.csv,
+decision.json and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
+"""
+import csv
+import json
+import math
+from pathlib import Path
+
+from formatting import NOT_AVAILABLE, interval, number, percent
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B
+
+#: Readings listed per shape besides the package's and the chosen one: the best by score.
+BEST_READINGS = 6
+SHAPES = ("regular", "elongated")
+
+
+def _read(path):
+    rows = []
+    for row in csv.DictReader(Path(path).open()):
+        for key, value in row.items():
+            try:
+                row[key] = float(value)
+            except ValueError:
+                row[key] = {"True": True, "False": False}.get(value, value)
+        rows.append(row)
+    return rows
+
+
+def _reading(row):
+    rate = f"D_xy of {row['shear_rate']}" if row["strain_rate"] else row["shear_rate"]
+    return f"{row['slip_velocity']} / {rate}"
+
+
+def _same(row, chosen):
+    return all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate"))
+
+
+def _is_package(row):
+    return _same(row, {"shear_rate": "layers 2-4", "slip_velocity": "base grains", "strain_rate": False})
+
+
+def _fit_cells(row):
+    return (f"{number(row['A'])} {interval((row['A_low'], row['A_high']))} | "
+            f"{number(row['B'])} {interval((row['B_low'], row['B_high']))}")
+
+
+def _claims_cells(row):
+    return (f"{number(row['I_w_min'], 2)}–{number(row['I_w_max'], 2)} | "
+            f"{number(row['rolling_over_sliding_min'], 2)}–{number(row['rolling_over_sliding_max'], 2)} | "
+            f"{percent(row['flow_rate_excess_max'])}")
+
+
+def verdict(shape, row):
+    """One sentence: how a fit of ``shape`` compares with the letter's (A within 15 %, B within 0.05)."""
+    letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+    if not (math.isfinite(row["A"]) and math.isfinite(row["B"])):
+        return f"{shape}: no fit ({int(row['n_points'])} of {int(row['n_runs'])} runs have a positive slip number)."
+    off_A, off_B = row["A"] / letter_A - 1, row["B"] - letter_B
+    within = abs(off_A) <= LETTER_TOLERANCE_A and abs(off_B) <= LETTER_TOLERANCE_B
+    ratio = row["A"] / letter_A
+    miss_A = (f"A {'+' if off_A >= 0 else '−'}{percent(abs(off_A))}" if 0.5 <= ratio <= 2
+              else f"A {number(ratio, 2)}× the letter's")
+    return (f"{shape}: A = {number(row['A'])}, B = {number(row['B'])} against the letter's {number(letter_A)} and "
+            f"{number(letter_B)}: {miss_A}, B "
+            f"{'+' if off_B >= 0 else '−'}{number(abs(off_B), 2)}, "
+            + ("within the reproduction tolerance (15 % on A, 0.05 on B)." if within else
+               "outside the reproduction tolerance (15 % on A, 0.05 on B)."))
+
+
+def analysis_markdown(analysis, chosen):
+    """Per shape: the package's reading, the chosen one and the best :data:`BEST_READINGS` by score."""
+    lines = ["| shape | v_slip / γ̇ | runs fitted | A | B | I_w | v_rolling/v_sliding | flow-rate excess (max) "
+             "| score |", "|" + "---|" * 9]
+    for shape in SHAPES:
+        rows = [row for row in analysis if row["shape"] == shape]
+        ranked = sorted((row for row in rows if math.isfinite(row["score"])), key=lambda row: row["score"])
+        shown = [row for row in rows if _is_package(row) or _same(row, chosen)]
+        shown += [row for row in ranked if row not in shown][:BEST_READINGS]
+        for row in sorted(shown, key=lambda row: (not _is_package(row), not _same(row, chosen),
+                                                  row["score"] if math.isfinite(row["score"]) else math.inf)):
+            tag = " (package)" if _is_package(row) else " (chosen)" if _same(row, chosen) else ""
+            lines.append(f"| {shape} | {_reading(row)}{tag} | {int(row['n_points'])} of {int(row['n_runs'])} "
+                         f"| {_fit_cells(row)} | {_claims_cells(row)} | {number(row['score'], 2)} |")
+    return "\n".join(lines) + "\n"
+
+
+def simulation_markdown(simulation, chosen):
+    """Each simulation setting and the paper runs of the same mu_pw, under both readings."""
+    if not simulation:
+        return "```{note}\nNo simulation setting of the study has finished runs yet.\n```\n"
+    lines = ["| hypothesis | setting | runs | reading | runs fitted | A | B | I_w | v_rolling/v_sliding "
+             "| flow-rate excess (max) | score | wall hours |", "|" + "---|" * 12]
+    for row in simulation:
+        reading = "package" if _is_package(row) else "chosen"
+        runs = "the setting" if row["runs"] == "setting" else "paper, same μ_pw"
+        lines.append(f"| {row['hypothesis']} | {row['setting']} | {runs} | {reading} | "
+                     f"{int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | {_claims_cells(row)} | "
+                     f"{number(row['score'], 2)} | {number(row['wall_hours'], 2)} |")
+    return "\n".join(lines) + "\n"
+
+
+def transient_markdown(transient):
+    """Median over runs of the slip number in each 1 s window after the tilt, by preset and reading."""
+    if not transient:
+        return "```{note}\nNo transient readings yet (granular-slip attribution --transient).\n```\n"
+    ends = sorted({row["window_end"] for row in transient})
+    groups = {}
+    for row in transient:
+        key = (row["preset"], _reading(row))
+        groups.setdefault(key, {}).setdefault(row["window_end"], []).append(row["slip_number"])
+    header = "| preset | v_slip / γ̇ | runs | " + " | ".join(f"{number(end - 1)}–{number(end)} s" for end in ends) + " |"
+    lines = [header, "|" + "---|" * (3 + len(ends))]
+    for (preset, reading), by_end in sorted(groups.items()):
+        runs = max(len(values) for values in by_end.values())
+        cells = []
+        for end in ends:
+            values = sorted(v for v in by_end.get(end, []) if math.isfinite(v))
+            cells.append(number(values[len(values) // 2] if len(values) % 2 else
+                                0.5 * (values[len(values) // 2 - 1] + values[len(values) // 2]), 3)
+                         if values else NOT_AVAILABLE)
+        lines.append(f"| {preset} | {reading} | {runs} | " + " | ".join(cells) + " |")
+    return ("\n".join(lines) + "\n\nEach cell is the median over the preset's runs of the slip number averaged "
+            "over that 1 s window (from the snapshots, every 0.1 s, before the final averaging window, and from "
+            "every sample in it); the fits use the final 3 s window.\n")
+
+
+def markdown(directory):
+    """The generated Markdown of the page, from ``directory`` (data/processed/attribution)."""
+    directory = Path(directory)
+    if not (directory / "analysis.csv").exists():
+        return "```{note}\nNo attribution data yet: run `granular-slip attribution`.\n```\n"
+    analysis = _read(directory / "analysis.csv")
+    simulation = _read(directory / "simulation.csv") if (directory / "simulation.csv").stat().st_size else []
+    decision = json.loads((directory / "decision.json").read_text())
+    chosen = decision["chosen"]
+    transient = _read(directory / "transient.csv") if (directory / "transient.csv").exists() else []
+    floors = decision["floors"]
+    parts = [
+        "## The readings of the paper campaign\n",
+        f"The decision rule's reading is **{_reading(chosen)}**: of the readings whose wall inertial numbers "
+        f"stay at or below {number(decision['inertial_number_limit'])} (the letter's 0.15 and a 20 % margin), "
+        "the one closest to the letter's regular law. Score: the larger of |A − A_L| and |B − B_L| in units of "
+        "the fit's half interval, the interval widened to at least the scatter between realisations "
+        + ", ".join(f"({shape}: A {percent(f['A_relative'])}, B {number(f['B'], 2)})" for shape, f in sorted(floors.items()))
+        + ". Every reading is in `data/processed/attribution/analysis.csv`.\n",
+        analysis_markdown(analysis, chosen),
+        "\n" + " ".join(verdict(shape, decision["fits"][shape]) for shape in SHAPES if shape in decision["fits"]) + "\n",
+        "\n## The simulation settings\n",
+        simulation_markdown(simulation, chosen),
+        "\n## The transient after the tilt\n",
+        transient_markdown(transient),
+    ]
+    return "\n".join(parts)
