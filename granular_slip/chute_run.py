@@ -577,18 +577,19 @@ def _step_counts(config):
             "launch_steps": round(config.chute.launch_duration / dt) if config.chute.launched else 0}
 
 
-def window_indices(frames, tilt_time, config):
-    """Indices of the frames of the final averaging window (those of the samples), the flow starting
-    at ``tilt_time`` and ending at ``config.run.duration``."""
+def window_indices(frames, tilt_time, config, *, samples_only=True):
+    """Indices of the frames of the final averaging window (those of the samples, or with
+    ``samples_only`` False every frame in it), the flow starting at ``tilt_time`` and ending at
+    ``config.run.duration``."""
     dt, steps = config.dt(), _step_counts(config)
     start, end = (steps["flow_steps"] - steps["window_steps"]) * dt, steps["flow_steps"] * dt
     return [k for k, f in enumerate(frames) if start * (1 + 1e-12) < f.time - tilt_time <= end * (1 + 1e-12)
-            and round((f.time - tilt_time) / dt) % steps["sample_every"] == 0]
+            and (not samples_only or round((f.time - tilt_time) / dt) % steps["sample_every"] == 0)]
 
 
-def _window_frames(frames, tilt_time, config):
+def _window_frames(frames, tilt_time, config, *, samples_only=True):
     """The frames of the final averaging window (see :func:`window_indices`)."""
-    return [frames[k] for k in window_indices(frames, tilt_time, config)]
+    return [frames[k] for k in window_indices(frames, tilt_time, config, samples_only=samples_only)]
 
 
 def _window_stress(frames, frame_stress, tilt_time, config):
@@ -664,15 +665,18 @@ def _load_complete(path, config):
     return run
 
 
-def _summarize_loaded(config, run, series):
+def _summarize_loaded(config, run, series, *, samples_only=True):
     """:func:`summarize` of a loaded run's ``series`` over the window of ``config``, with its
-    recorded bed height, deposit verdict and cost."""
+    recorded bed height, deposit verdict and cost (from its sample frames, or with ``samples_only``
+    False from every frame in the window, whose stresses are then the frames' own contact forces)."""
     provenance = run.provenance
     cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
     tilt_time = run.frames[0].time
-    return summarize(config, series, _window_frames(run.frames, tilt_time, config), provenance["bed_height_m"],
+    window = _window_frames(run.frames, tilt_time, config, samples_only=samples_only)
+    return summarize(config, series, window, provenance["bed_height_m"],
                      bool(provenance["settled_at_rest"]), provenance["wall_time_s"], cost,
-                     contact_sums=_window_stress(run.frames, run.contact_stress, tilt_time, config))
+                     contact_sums=_window_stress(run.frames, run.contact_stress, tilt_time, config)
+                     if samples_only else None)
 
 
 def _summarize_again(config, run):
@@ -739,8 +743,8 @@ def window_summaries(config, path, window, ends, *, every_sample=True):
     Each window is summarized by :func:`summarize` from the run's frames inside it and its series
     up to ``end``; the window ending with the run is the run's own summary. The run must keep
     frames of every sample over every window asked for (:func:`window_covered`), unless
-    ``every_sample`` is False: a window is then summarized from the frames it holds, every sample
-    inside the run's own averaging window and its snapshots (every ``run.snapshot_interval``)
+    ``every_sample`` is False: a window is then summarized from every frame it holds, the samples
+    inside the run's own averaging window and the snapshots (every ``run.snapshot_interval``)
     before it, which reads the transient after the tilt at a coarser sampling.
 
     Parameters
@@ -780,10 +784,11 @@ def window_summaries(config, path, window, ends, *, every_sample=True):
                              f"{_sampled_spans(run, config)} s")
         settings = RunConfig.from_dict({**data, "run": {**data["run"], "duration": end, "averaging_window": window}})
         kept = series_all["time"] <= end * (1 + 1e-12)
-        frames = len(window_indices(run.frames, run.frames[0].time, settings))
+        frames = len(window_indices(run.frames, run.frames[0].time, settings, samples_only=every_sample))
         if frames == 0:
             raise ValueError(f"ends: the window of {window:g} s ending at {end!r} s holds no frame of the run")
-        summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()})
+        summary = _summarize_loaded(settings, run, {name: values[kept] for name, values in series_all.items()},
+                                    samples_only=every_sample)
         summaries.append({"window_end": float(end), "window_frames": frames, **summary})
     return summaries
 

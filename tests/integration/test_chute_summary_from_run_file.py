@@ -144,3 +144,18 @@ def test_windows_command_writes_the_table(finished, tmp_path):
     (last,) = window_summaries(config, path, 0.01, [0.06])
     assert rows[-1]["slip_number"] == last["slip_number"] and rows[-1]["slip_number_sem"] == last["slip_number_sem"]
     assert main(["windows", str(path), "--window", "0.05"]) == 2  # longer than the frames
+
+
+def test_windows_before_the_averaging_window_are_read_from_the_snapshots(finished):
+    config, path, _ = finished
+    run = load_run(path)
+    flow = [frame.time - run.frames[0].time for frame in run.frames]
+    end = config.run.duration - config.run.averaging_window
+    width = 2 * config.run.snapshot_interval
+    # the snapshots alone do not hold every sample of a window before the averaging window
+    with pytest.raises(ValueError, match="where its frames hold every sample"):
+        window_summaries(config, path, width, [end])
+    (early,) = window_summaries(config, path, width, [end], every_sample=False)
+    inside = [t for t in flow if end - width + 1e-9 < t <= end + 1e-9]
+    assert early["window_frames"] == len(inside) >= 2
+    assert math.isfinite(early["slip_number"]) and early["window_end"] == end
