@@ -10,7 +10,10 @@ In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the
 protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), with its own fit (dashed).
 The footer counts, for each protocol, the bracket lower ends set by a bed still slowing when its
 observation ended (not firm: it might have settled into a slower flow).
-Without h_stop data the script says so and writes nothing.
+Also writes, for ParaView (figures/vtk_out.py), figures/out/vtk/fig1_hstop_shapes.vtu (the grain shape
+of every campaign preset, even without h_stop data), fig1_hstop_points.vtu (the brackets of both
+protocols) and fig1_hstop_trials.vtu (every trial).
+Without h_stop data the script says so and writes no figure.
 """
 import math
 import sys
@@ -19,12 +22,16 @@ import numpy as np
 
 import common
 import paths
+import vtk_out
 from granular_slip.analysis.hstop import fit_brackets, hstop_height, read_hstop
+from granular_slip.campaign import PRESETS, preset_configs
+from granular_slip.geometry import elliptic_polygon
 
 STEM = "fig1_hstop"
 
 
 def main():
+    vtk_out.grain_shapes(paths.VTK_OUT / f"{STEM}_shapes.vtu", campaign_shapes())
     points = read_hstop(paths.HSTOP)
     if not points:
         print(f"{STEM}: no h_stop data yet ({paths.HSTOP_CSV.relative_to(paths.ROOT)} is missing): run the h_stop "
@@ -62,7 +69,25 @@ def main():
     common.footer(figure, f"{len(points)} angles, {len(trials)} runs tilted from rest. Fits, {note}"
                           f"{_not_firm_note('tilted from rest', bracketed)}")
     common.save(figure, STEM)
+    protocols = {0: points, 1: from_flow}
+    vtk_out.hstop_points(paths.VTK_OUT / f"{STEM}_points.vtu", protocols)
+    vtk_out.hstop_trials(paths.VTK_OUT / f"{STEM}_trials.vtu", protocols)
     return 0
+
+
+def campaign_shapes():
+    """The grain shape of every configuration of the campaign presets (granular_slip.campaign.PRESETS),
+    each once, at its mean diameter: regular first, then by elliptic factor and vertex axis
+    (see vtk_out.grain_shapes)."""
+    found = set()
+    for preset in PRESETS:
+        for config in preset_configs(preset).values():
+            p = config.particles
+            axis = p.vertex_axis or "minor"
+            found.add((p.shape != "regular", p.elliptic_factor, axis != "minor", axis, p.n_vertices, p.diameter))
+    return [{"vertices": elliptic_polygon(n_vertices, factor, diameter, axis), "shape": "elongated" if elongated
+             else "regular", "elliptic_factor": factor, "vertex_axis": axis, "diameter": diameter}
+            for elongated, factor, _, axis, n_vertices, diameter in sorted(found)]
 
 
 def _draw_from_flow(axis, points):

@@ -8,7 +8,8 @@ mu_pw = 0.8. With compression positive and flow along +x, sigma_xy < 0: the
 first two are drawn as magnitudes, as in the letter. Dotted: tan theta
 (first two panels) and 1 (last two). Shaded: plus or minus the profiles' batch-means
 error (<name>_sem, granular_slip.chute_run.summarize). Runs that are not steady
-and flowing are drawn grey and dashed.
+and flowing are drawn grey and dashed. For ParaView (figures/vtk_out.py): each run's profiles as
+figures/out/vtk/fig2_stress_ratios/<name>.vtu, grouped by fig2_stress_ratios.vtm.
 """
 import math
 import sys
@@ -16,6 +17,8 @@ import sys
 import numpy as np
 
 import common
+import paths
+import vtk_out
 
 STEM = "fig2_stress_ratios"
 #: (profile name, axis label, drawn as magnitude, reference line: "tan" or 1).
@@ -37,6 +40,7 @@ def main():
     axes = figure.subplots(2, 2, sharey=True).ravel()
     colours = {angle: f"C{k}" for k, angle in enumerate(sorted({row["angle_deg"] for row in rows}))}
     missing = 0
+    drawn = []
     for row in rows:
         profile = common.profiles(row)
         if profile is None:
@@ -44,6 +48,7 @@ def main():
             continue
         d = common.diameter(row)
         inside = common.in_bed(profile)
+        drawn.append((row, profile, inside))
         height = profile["y"][inside] / d
         steady = common.is_steady(row)
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=colours[row["angle_deg"]])
@@ -71,6 +76,7 @@ def main():
     common.annotate(figure, common.runs(),
                     what + (f", {missing} without profiles" if missing else "") + common.EXCLUDED_NOTE)
     common.save(figure, STEM)
+    vtk_out.profile_lines(paths.VTK_OUT / STEM, drawn)
     return 0
 
 

@@ -8,7 +8,8 @@ the mean velocity of the same profile without its slip, <v_x> Q_no-slip / Q
 (open), Q = integral of phi v_x dy, Q_no-slip = integral of phi (v_x - v_slip) dy;
 (c) solid fraction; (d) rotation -omega sqrt(d / g) (clockwise positive, the
 sense of rolling down the slope). Runs that are not steady and flowing: grey,
-dashed, hollow.
+dashed, hollow. For ParaView (figures/vtk_out.py): each run's profiles as
+figures/out/vtk/fig3_profiles/<name>.vtu, grouped by fig3_profiles.vtm.
 """
 import math
 import sys
@@ -18,6 +19,8 @@ from matplotlib import colormaps
 from matplotlib.ticker import MultipleLocator
 
 import common
+import paths
+import vtk_out
 
 STEM = "fig3_profiles"
 
@@ -34,6 +37,7 @@ def main():
     frictions = sorted({row["mu_pw"] for row in rows})
     colours = colormaps["viridis"](np.linspace(0.0, 0.9, max(len(frictions), 1)))
     colour_of = dict(zip(frictions, colours))
+    drawn = []
     for row in rows:
         profile = common.profiles(row)
         if profile is None:
@@ -41,6 +45,7 @@ def main():
         d = common.diameter(row)
         scale = math.sqrt(row["gravity"] * d)
         inside = common.in_bed(profile)
+        drawn.append((row, profile, inside))
         height = profile["y"][inside] / d
         steady = common.is_steady(row)
         style = dict(common.STEADY_LINE if steady else common.EXCLUDED_LINE, color=colour_of[row["mu_pw"]])
@@ -60,6 +65,7 @@ def main():
             f"H = {case['height']:g} d, {len(rows)} runs shown")
     common.annotate(figure, all_rows, what + common.EXCLUDED_NOTE)
     common.save(figure, STEM)
+    vtk_out.profile_lines(paths.VTK_OUT / STEM, drawn)
     return 0
 
 

@@ -8,7 +8,9 @@ lines: our fits A (r / (1 - r))^B (granular_slip.analysis.fit.fit_table, 95 %
 bootstrap intervals in the legend); dashed: the letter's A = 2.2, B = 0.42
 (elongated) and A = 4.23, B = 0.33 (regular). Lower panel: relative residuals
 of the fitted points. Error bars: one standard error of each run's slip number
-by batch means (runs.csv ``slip_number_sem``; the fits do not weight by it).
+by batch means (runs.csv ``slip_number_sem``; the fits do not weight by it). For ParaView
+(figures/vtk_out.py): figures/out/vtk/fig4_master_curve.vtu, the fitted runs as points at
+(mu_w / mu_pw, slip number) with ``mu_w_over_mu_pw`` and every numeric runs.csv column.
 """
 import math
 import sys
@@ -17,6 +19,7 @@ import numpy as np
 
 import common
 import paths
+import vtk_out
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, SAME_TRAJECTORY, fit_table, partition_runs, slip_law, wall_ratio
 
 STEM = "fig4_master_curve"
@@ -36,11 +39,13 @@ def main():
     ratio = np.linspace(0.005, 0.995, 400)
     hidden = twins = 0
     drawn = []  # slip numbers of every point drawn, for the axis range
+    fitted_rows = []
     for shape in ("elongated", "regular"):
         colour = COLOURS[shape]
         groups = _groups(table, shape)
         for (key, entry), marker in zip(groups, ELONGATED_MARKERS if shape == "elongated" else ("o",)):
             fitted = partition_runs(rows, shape=shape, elliptic_factor=entry["elliptic_factor"])[0]
+            fitted_rows += [{**row, "mu_w_over_mu_pw": wall_ratio(row)} for row in fitted]
             x = np.array([wall_ratio(row) for row in fitted])
             y = np.array([row["slip_number"] for row in fitted])
             error = np.array([row.get("slip_number_sem", math.nan) for row in fitted], dtype=float)
@@ -85,6 +90,9 @@ def main():
     what += f"; {twins} run(s) the same trajectory as another (rho_p x 2^k or g x 4^k), drawn once" if twins else ""
     common.annotate(figure, rows, what)
     common.save(figure, STEM)
+    if fitted_rows:
+        vtk_out.runs_points(paths.VTK_OUT / f"{STEM}.vtu", fitted_rows,
+                            [(row["mu_w_over_mu_pw"], row["slip_number"]) for row in fitted_rows])
     return 0
 
 

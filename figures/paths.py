@@ -14,11 +14,15 @@ DATA = ROOT / "data"
 PROCESSED = DATA / "processed"
 FIGURES = ROOT / "figures"
 OUT = FIGURES / "out"
+#: The figures' data as VTK files for ParaView (figures/vtk_out.py).
+VTK_OUT = OUT / "vtk"
 MATPLOTLIBRC = FIGURES / "matplotlibrc"
 HSTOP = PROCESSED / "hstop"
 HSTOP_CSV = HSTOP / "hstop.csv"
 #: h_stop of the stopping protocol (beds set flowing first), written by ``make hstop-from-flow``.
 HSTOP_FROM_FLOW = PROCESSED / hstop_directory(LAUNCH)
+#: A flowing frame of the base case (granular_slip.io.snapshot), written by bench/base_case_snapshot.py.
+SNAPSHOT = PROCESSED / "snapshots" / "base_case_flowing.npz"
 PAPER = ROOT / "paper"
 GENERATED = PAPER / "_generated"
 VARIABLES_JSON = GENERATED / "variables.json"
@@ -26,7 +30,7 @@ TABLE_MD = GENERATED / "table.md"
 #: The figure scripts, in the order of the letter.
 FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", "fig4_master_curve.py", "attribution.py",
                   "tradeoff.py",
-                  "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py")
+                  "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py", "base_case_flowing.py")
 
 
 def preset():
