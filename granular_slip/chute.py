@@ -21,6 +21,18 @@ DEPOSIT_SOLID_FRACTION = 0.80
 #: The deposit is at rest when its kinetic energy per grain is below this
 #: fraction of m g d.
 REST_ENERGY = 1e-6
+#: Deposition continues past settle_duration until at rest, at most this many times longer.
+MAX_SETTLE_FACTOR = 4.0
+
+
+def bed_grains(height, length):
+    """The grains that fill a bed of ``height`` x ``length`` (both in d_p) at
+    `DEPOSIT_SOLID_FRACTION`: H L phi / (pi / 4), not rounded (inf beyond floats).
+
+    :func:`chute_scene` places ``max(1, round(bed_grains(H, L)))`` grains; configuration
+    validation refuses a bed of more than :data:`granular_slip.config.MAX_GRAINS`.
+    """
+    return height * length * DEPOSIT_SOLID_FRACTION / (math.pi / 4)
 
 
 def chute_scene(config):
@@ -37,7 +49,7 @@ def chute_scene(config):
     particles, chute = config.particles, config.chute
     d = particles.diameter
     length = chute.length * d
-    n_bodies = max(1, round(chute.height * chute.length * DEPOSIT_SOLID_FRACTION / (math.pi / 4)))
+    n_bodies = max(1, round(bed_grains(chute.height, chute.length)))
     rng = np.random.default_rng(config.run.seed)
     shapes, _, angles = polydisperse_polygons(
         n_bodies, n_vertices=particles.n_vertices, elliptic_factor=particles.elliptic_factor,

@@ -30,9 +30,11 @@ a run whose row was lost or re-derives rows after a change of the analysis.
 
 Every ``run.checkpoint_interval`` steps the run file is rewritten atomically
 (status "running") and a checkpoint ``RUN.h5.checkpoint`` beside it holds the
-engine state; ``resume=True`` continues from it bit for bit. When the run
-completes, the checkpoint gives way to its end state ``RUN.h5.end_state`` (the
-same record at the last step). A run can be lengthened: resumed with a
+engine state; ``resume=True`` continues from it bit for bit. SIGINT or SIGTERM
+(:data:`STOP_SIGNALS`) stops the run at the next step boundary: it writes the
+checkpoint there and raises :class:`RunInterrupted`. When the run completes, the
+checkpoint gives way to its end state ``RUN.h5.end_state`` (the same record at
+the last step). A run can be lengthened: resumed with a
 configuration whose run.duration and run.averaging_window alone are larger (its
 run.contact_stress, which only observes, may change too), the trajectory
 continues bit for bit from the checkpoint of an interrupted run or from the end
@@ -43,8 +45,11 @@ that starts afresh removes the end state of an earlier run at its path. Besides
 cost of the steps so far: ``steps``, ``unconverged_steps``, ``iterations_mean``.
 """
 import math
+import signal
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -52,20 +57,21 @@ import numpy as np
 from tqdm import tqdm
 
 from granular_slip.analysis.steady import steady_state
-from granular_slip.chute import at_rest, chute_simulation, tilted_gravity
+from granular_slip.chute import MAX_SETTLE_FACTOR, at_rest, chute_simulation, tilted_gravity
 from granular_slip.config import ConfigError, RunConfig
+from granular_slip.io.atomic import check_writable
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, read_run_header, write_run
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip, bulk_solid_fraction
 from granular_slip.sampling.profiles import contact_stress_sums
 
-#: Deposition continues past settle_duration until at rest, at most this many times longer.
-MAX_SETTLE_FACTOR = 4.0
 #: Keys of [run] a lengthened run may change (see ChuteRun._check_extension): its flow and window,
 #: and how its new window's contact stress is averaged, which only observes the flow.
 EXTENDABLE_KEYS = ("duration", "averaging_window", "contact_stress")
 #: The steady-state verdict fits lines through the window's samples: it needs at least this many.
 MIN_WINDOW_SAMPLES = 3
+#: Signals that stop a run at the next step boundary, its checkpoint written (:class:`RunInterrupted`).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 SERIES_UNITS = {
     "time": "s",
@@ -80,6 +86,46 @@ SERIES_UNITS = {
     "mean_overlap": "m",
     "max_overlap": "m",
 }
+
+
+class RunInterrupted(Exception):
+    """A run stopped by a signal of :data:`STOP_SIGNALS` at a step boundary, its checkpoint written.
+
+    Attributes
+    ----------
+    signum : int
+        The signal.
+    checkpoint : pathlib.Path
+        The checkpoint, from which ``ChuteRun(..., resume=True)`` continues bit for bit.
+    step : int
+        The steps done.
+    """
+
+    def __init__(self, signum, checkpoint, step):
+        super().__init__(signum, checkpoint, step)  # the arguments, so that it pickles across processes
+        self.signum, self.checkpoint, self.step = signum, Path(checkpoint), step
+
+    def __str__(self):
+        return (f"interrupted by {signal.Signals(self.signum).name} at step {self.step}: "
+                f"checkpoint written to {self.checkpoint}")
+
+
+@contextmanager
+def _stop_requests():
+    """Within the block, :data:`STOP_SIGNALS` only append their number to the yielded list (so that
+    no step is cut short); the former handlers come back after it. Outside the main thread, where
+    Python delivers no signal, the list stays empty and the handlers are left alone."""
+    received = []
+    if threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+    previous = {signum: signal.signal(signum, lambda signum, frame: received.append(signum))
+                for signum in STOP_SIGNALS}
+    try:
+        yield received
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
 
 
 class ChuteRun:
@@ -108,6 +154,7 @@ class ChuteRun:
             raise ConfigError(
                 f"run.averaging_window = {run.averaging_window!r} is out of range: must hold at least "
                 f"{MIN_WINDOW_SAMPLES} samples of run.sampling_interval = {run.sampling_interval!r} s")
+        check_writable(self.path)  # before the deposit, not at its first checkpoint
         self.sim = chute_simulation(config)
         self.phase = "settle"
         self.tilt_step = None
@@ -140,6 +187,12 @@ class ChuteRun:
         ----------
         progress : bool or None
             Show a progress bar; None shows it only on a terminal.
+
+        Raises
+        ------
+        RunInterrupted
+            On SIGINT or SIGTERM during the steps (in the main thread): the checkpoint is written at
+            the step boundary after the signal.
         """
         sim = self.sim
         if self.restored_from is None:  # a new run: an earlier run's end state no longer matches the file
@@ -149,21 +202,26 @@ class ChuteRun:
         bar = tqdm(total=self.total_steps_estimate, initial=sim.step_count, disable=not show,
                    mininterval=1.0, unit="step", dynamic_ncols=True)
         last_tick, last_steps = time.perf_counter(), sim.step_count
-        while not self._done():
-            report = sim.step()
-            self._after_step(report)
-            bar.update(1)
-            if sim.step_count % 50 == 0 and show:
-                now = time.perf_counter()
-                rate = (sim.step_count - last_steps) / max(now - last_tick, 1e-9)
-                last_tick, last_steps = now, sim.step_count
-                bar.set_postfix_str(f"{self.phase} t={sim.time:.4f}s {rate:.0f} steps/s "
-                                    f"contacts={sim.contacts.n_contacts} it={report.iterations}")
-            if sim.step_count % self.config.run.checkpoint_interval == 0:
+        with _stop_requests() as stop:
+            while not self._done() and not stop:
+                report = sim.step()
+                self._after_step(report)
+                bar.update(1)
+                if sim.step_count % 50 == 0 and show:
+                    now = time.perf_counter()
+                    rate = (sim.step_count - last_steps) / max(now - last_tick, 1e-9)
+                    last_tick, last_steps = now, sim.step_count
+                    bar.set_postfix_str(f"{self.phase} t={sim.time:.4f}s {rate:.0f} steps/s "
+                                        f"contacts={sim.contacts.n_contacts} it={report.iterations}")
+                if sim.step_count % self.config.run.checkpoint_interval == 0:
+                    self.wall_seconds += time.perf_counter() - started
+                    started = time.perf_counter()
+                    self._checkpoint()
+            bar.close()
+            if stop:
                 self.wall_seconds += time.perf_counter() - started
-                started = time.perf_counter()
                 self._checkpoint()
-        bar.close()
+                raise RunInterrupted(stop[0], self.checkpoint_path, sim.step_count)
         self.wall_seconds += time.perf_counter() - started
         summary = self._finish()
         save_checkpoint(end_state_path(self.path), self._state())

@@ -17,9 +17,11 @@
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
 and the command needs a complete one, or when the simulation fails; 2 on bad
 input (unreadable or invalid configuration, missing, corrupt or foreign run
-file or checkpoint, bad arguments), reported as one line
-``granular-slip: error: <message>`` on stderr. Every output file is written
-atomically, so a failed command leaves none behind.
+file or checkpoint, unwritable output, bad arguments), reported as one line
+``granular-slip: error: <message>`` on stderr; 130 on SIGINT and 143 on SIGTERM
+(128 + the signal's number): a run stops at the next step boundary, writes its
+checkpoint and says in one line where it is and how to resume. Every output
+file is written atomically, so a failed command leaves none behind.
 """
 import argparse
 import json
@@ -28,7 +30,7 @@ import sys
 from pathlib import Path
 
 from granular_slip import SimulationError, __version__
-from granular_slip.chute_run import ChuteRun, checkpoint_path, end_state_path
+from granular_slip.chute_run import ChuteRun, RunInterrupted, checkpoint_path, end_state_path
 from granular_slip.campaign import PRESETS
 from granular_slip.config import ConfigError, load_config
 from granular_slip.io.atomic import atomic_write
@@ -71,6 +73,8 @@ def _output_file(path):
     path = Path(path)
     if path.is_dir():
         raise CommandError(f"{path}: is a directory, expected a file name", 2)
+    if path.parent.exists() and not path.parent.is_dir():
+        raise CommandError(f"{path}: {path.parent} is not a directory", 2)
     if not path.parent.is_dir():
         raise CommandError(f"{path}: directory {path.parent} does not exist", 2)
     return path
@@ -102,7 +106,11 @@ def run_config(config_path, output, *, resume, progress, preset=None):
     Raises
     ------
     CommandError
-        On a missing output directory, or ``resume`` without a checkpoint or end state.
+        On a missing output directory, ``resume`` without a checkpoint or end state, or a run
+        stopped by SIGINT or SIGTERM (exit code 128 + the signal's number, the message saying
+        how to resume).
+    OSError
+        On an output directory where no file can be created, before the deposit.
     granular_slip.config.ConfigError, granular_slip.io.checkpoint.CheckpointError, ValueError
         On an invalid configuration or checkpoint.
     """
@@ -117,7 +125,11 @@ def run_config(config_path, output, *, resume, progress, preset=None):
         chute_run = ChuteRun(config, output, resume=resume)
     except ConfigError as exc:  # a check of the whole run, after those of the sections
         raise ConfigError(f"{config_path}: {exc}") from None
-    chute_run.execute(progress=progress)
+    try:
+        chute_run.execute(progress=progress)
+    except RunInterrupted as exc:
+        again = f"{PROG} run {config_path} -o {output} --resume" + ("" if preset is None else f" --preset {preset}")
+        raise CommandError(f"{exc}; resume with '{again}'", 128 + exc.signum) from None
     return load_run(output)
 
 
@@ -467,6 +479,8 @@ def guarded(action, argument):
         return _fail(f"{where}{exc.strerror or exc}", 2)
     except SimulationError as exc:
         return _fail(f"the simulation failed: {exc}", 1)
+    except RunInterrupted as exc:  # a run of a campaign or of h_stop: the command resumes it when run again
+        return _fail(f"{exc}; the same command resumes it", 128 + exc.signum)
     except KeyboardInterrupt:
         return _fail("interrupted", 130)
     return 0

@@ -15,7 +15,12 @@ in ``_deg``. Every section is validated on construction, and every error is a
 `ConfigError` whose one-line message names the full key and its allowed range.
 Only ``[run]`` is required in TOML: its keys ``duration``, ``averaging_window``,
 ``sampling_interval`` and ``snapshot_interval`` have no default.
+
+A configuration is also refused when its run would not fit: a bed of more than
+`MAX_GRAINS` grains, or a run whose memory (`estimate_run`) exceeds `MEMORY_SHARE`
+of this machine's memory (`machine_memory`).
 """
+import functools
 import hashlib
 import math
 import numbers
@@ -26,6 +31,8 @@ from pathlib import Path
 from typing import ClassVar
 
 import tomli_w
+
+from granular_slip.chute import DEPOSIT_SOLID_FRACTION, MAX_SETTLE_FACTOR, bed_grains
 
 #: Default scaled time step dt sqrt(g / d_p), used when neither solver.dt nor solver.dt_scaled is given.
 DEFAULT_DT_SCALED = 0.01
@@ -331,6 +338,168 @@ class RunSettings(_Section):
 #: The keys of [run] that are times in seconds.
 TIME_KEYS = ("duration", "settle_duration", "averaging_window", "sampling_interval", "snapshot_interval")
 
+#: Grains a run may hold at most. The engine needs 4.7 KiB per grain (`ENGINE_BYTES_PER_GRAIN`), so a
+#: million grains take 4.5 GiB before any frame is kept, a fifth of the 24 GiB of the machine of
+#: bench/RESULTS.md; and a step of them takes about 150 s there (150 us per body, flat from N = 10000
+#: to 20000), a second of flow at dt sqrt(g / d_p) = 0.01 and d_p = 1 mm (9900 steps) 17 days.
+MAX_GRAINS = 1_000_000
+#: Share of this machine's memory (`machine_memory`) a run may need at most; the rest is left to the
+#: system and to other work.
+MEMORY_SHARE = 0.75
+#: Bytes per grain in the engine: 1966 held and 2799 of per-step temporaries at their peak, on the
+#: flowing bed of 5000 grains of bench/RESULTS.md.
+ENGINE_BYTES_PER_GRAIN = 4800
+#: Bytes per grain of a kept frame: the body state (positions, angles, velocities, omegas: 48 B) and
+#: the contacts (bodies, points, normals, impulses, arms: 96 B each), at most 4 per grain (3.4-3.5 in
+#: the flowing beds of bench/RESULTS.md, 2.6-2.8 in the 73 grains of the integration tests).
+FRAME_BYTES_PER_GRAIN = 48 + 4 * 96
+#: Bytes of a kept frame besides its grains: array headers and the Frame object (1.4 KiB measured).
+FRAME_BYTES = 2048
+#: Bytes a run keeps per step: the step's solver statistics (269 B measured).
+STEP_BYTES = 300
+#: Bytes a run keeps per sample: one value of each of the 11 series, as a Python float in a list.
+SAMPLE_BYTES = 11 * 32
+
+
+@functools.cache
+def machine_memory():
+    """The memory this process may use [bytes]: the physical memory, or its cgroup's limit if lower."""
+    memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    for limit in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            text = Path(limit).read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit():  # cgroup v2 writes "max" when unlimited
+            memory = min(memory, int(text))
+    return memory
+
+
+@dataclass(frozen=True)
+class RunEstimate:
+    """What a run needs at most, from its configuration alone (see `estimate_run`).
+
+    Attributes
+    ----------
+    grains : float
+        Grains of the bed, ``max(1, granular_slip.chute.bed_grains(H, L))``.
+    frames : float
+        Frames kept: a snapshot every ``run.snapshot_interval`` and the tilt, and every sample
+        of the averaging window.
+    steps : float
+        Time steps: the flow and a deposit of up to ``MAX_SETTLE_FACTOR`` times ``run.settle_duration``.
+    engine_bytes : float
+        The engine: ``ENGINE_BYTES_PER_GRAIN`` per grain.
+    frame_bytes : float
+        The frames, each held twice: in the run's list, and in the run file read back (at the end
+        by ``granular-slip run``, on resuming by the run).
+    record_bytes : float
+        The per-step solver statistics and the series.
+    """
+
+    grains: float
+    frames: float
+    steps: float
+    engine_bytes: float
+    frame_bytes: float
+    record_bytes: float
+
+    @property
+    def total_bytes(self):
+        """float: The memory of the run [bytes]."""
+        return self.engine_bytes + self.frame_bytes + self.record_bytes
+
+
+def estimate_run(config, grains=None, dt=None):
+    """The grains, frames, steps and memory of a run of ``config`` (`RunEstimate`).
+
+    The memory is a bound from measured sizes (`ENGINE_BYTES_PER_GRAIN`, `FRAME_BYTES_PER_GRAIN`,
+    `FRAME_BYTES`, `STEP_BYTES`, `SAMPLE_BYTES`) of what grows with the configuration: the
+    engine, the kept frames and the per-step records; not the interpreter and libraries (about
+    200 MiB), nor the profiles' slabs. Counts are floats: inf where they overflow.
+
+    Parameters
+    ----------
+    config : RunConfig
+    grains : float, optional
+        Estimate for this many grains instead of the bed's.
+    dt : float, optional
+        Estimate for this time step [s] instead of the configuration's.
+    """
+    chute, run, dt = config.chute, config.run, config.dt() if dt is None else dt
+    if grains is None:
+        grains = max(1.0, bed_grains(chute.height, chute.length))
+    frames = run.duration / max(run.snapshot_interval, dt) + run.averaging_window / max(run.sampling_interval, dt) + 1
+    steps = (MAX_SETTLE_FACTOR * run.settle_duration + run.duration) / dt
+    samples = run.duration / max(run.sampling_interval, dt)
+    return RunEstimate(grains=grains, frames=frames, steps=steps, engine_bytes=grains * ENGINE_BYTES_PER_GRAIN,
+                       frame_bytes=2 * frames * (grains * FRAME_BYTES_PER_GRAIN + FRAME_BYTES),
+                       record_bytes=steps * STEP_BYTES + samples * SAMPLE_BYTES)
+
+
+def _bytes(count):
+    """``count`` bytes in binary units, e.g. "36 TiB"."""
+    if not math.isfinite(count):
+        return f"{count} B"
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if count < 1024 or unit == "PiB":
+            return f"{count:.2g} {unit}" if count < 100 else f"{count:.0f} {unit}"
+        count /= 1024
+
+
+def _keys_are(config, keys):
+    """"a = 1 is" or "a = 1 and b = 2 are", for the full keys ``keys`` of ``config``."""
+    named = [f"{key} = {getattr(getattr(config, key.split('.')[0]), key.split('.')[1])!r}" for key in keys]
+    return named[0] + " is" if len(named) == 1 else " and ".join(named) + " are"
+
+
+def _bed_keys(chute):
+    """The key(s) of the bed's size the furthest above its default: chute.height, chute.length or both
+    (both when each is above its default and within a factor 10 of the other's excess)."""
+    defaults = {item.name: item.default for item in fields(Chute)}
+    excess = {name: getattr(chute, name) / defaults[name] for name in ("height", "length")}
+    top = max(excess.values())
+    return [f"chute.{name}" for name, ratio in excess.items() if ratio == top or (ratio > 1 and ratio >= top / 10)]
+
+
+def _check_resources(config):
+    """Raise a ConfigError unless a run of ``config`` fits `MAX_GRAINS` and `MEMORY_SHARE` of
+    `machine_memory`. The memory's message names the bed's keys when a bed of the default size
+    would fit, else the keys that make the frames or the steps too many: the time step's when the
+    default step would fit, else the duration's."""
+    estimate = estimate_run(config)
+    if estimate.grains > MAX_GRAINS:
+        raise ConfigError(
+            f"{_keys_are(config, _bed_keys(config.chute))} out of range: the chute would hold about "
+            f"{estimate.grains:.1e} grains (≈ {_bytes(estimate.total_bytes)}), more than the {MAX_GRAINS:.0e} "
+            f"grains a run may hold (chute.height x chute.length x {DEPOSIT_SOLID_FRACTION:.2f} / (pi / 4))")
+    memory = machine_memory()
+    limit = MEMORY_SHARE * memory
+    if not estimate.total_bytes > limit:
+        return
+    defaults = {item.name: item.default for item in fields(Chute)}
+    default_bed = estimate_run(config, bed_grains(defaults["height"], defaults["length"]))
+    if default_bed.total_bytes <= limit:
+        keys = _bed_keys(config.chute)
+    elif default_bed.frame_bytes >= default_bed.record_bytes:
+        run = config.run
+        snapshots = run.duration / run.snapshot_interval >= run.averaging_window / run.sampling_interval
+        keys = (["run.duration", "run.snapshot_interval"] if snapshots
+                else ["run.averaging_window", "run.sampling_interval"])
+    elif estimate_run(config, dt=DEFAULT_DT_SCALED * math.sqrt(config.particles.diameter / config.chute.gravity)
+                      ).total_bytes <= limit:
+        keys = ["solver.dt" if config.solver.dt is not None else "solver.dt_scaled"]
+    else:
+        run = config.run
+        keys = ["run.duration" if run.duration >= MAX_SETTLE_FACTOR * run.settle_duration else "run.settle_duration"]
+    raise ConfigError(
+        f"{_keys_are(config, keys)} out of range: the run would need about {_bytes(estimate.total_bytes)} "
+        f"({round(estimate.grains)} grains: {_bytes(estimate.engine_bytes)} in the engine, "
+        f"{_bytes(estimate.frame_bytes)} for {estimate.frames:.3g} frames kept twice, "
+        f"{_bytes(estimate.record_bytes)} for the records of {estimate.steps:.3g} steps), more than the "
+        f"{_bytes(limit)} a run may use ({MEMORY_SHARE:.0%} of this machine's {_bytes(memory)})")
+
+
 _SECTIONS = {"particles": Particles, "base": Base, "chute": Chute, "solver": SolverSection, "run": RunSettings}
 
 
@@ -366,6 +535,7 @@ class RunConfig:
                 f"{self.dt()!r} s and <= run.duration - run.averaging_window = {observed!r} s (the window observes "
                 "chute.angle_deg)"
             )
+        _check_resources(self)
 
     def dt(self):
         """The time step [s]: ``solver.dt``, or ``solver.dt_scaled * sqrt(d_p / g)``."""

@@ -35,6 +35,33 @@ def atomic_write(path):
     _fsync(path.parent)
 
 
+def check_writable(path):
+    """Raise OSError unless a file can be created beside ``path``, as `atomic_write` will.
+
+    A file is created in the directory of ``path`` and removed: an actual creation, since a
+    permission check passes for root where a read-only mount or a path under a regular file
+    still refuses it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write later.
+
+    Raises
+    ------
+    OSError
+        Its ``filename`` is ``path``, its ``strerror`` says why (a missing directory, a regular
+        file in place of one, no permission, a read-only file system).
+    """
+    path = Path(path)
+    probe = path.with_name(f"{path.name}.probe-{os.getpid()}")
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot create files in {path.parent} ({exc.strerror})", str(path)) from None
+    probe.unlink()
+
+
 def _fsync(path):
     descriptor = os.open(path, os.O_RDONLY)
     try:

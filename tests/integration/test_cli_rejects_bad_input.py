@@ -38,6 +38,7 @@ def foreign_h5(tmp_path):
     ({"run": {"averaging_window": 1.0}}, ("run.averaging_window", "run.duration")),
     ({"run": {"averaging_window": 0.004}}, ("run.averaging_window", "at least 3 samples")),
     ({"particles": {"shape": "round"}}, ("particles.shape = 'round'",)),
+    ({"chute": {"height": 1e9}}, ("chute.height = 1000000000.0 is out of range", "about 1.2e+10 grains (≈ 265 TiB)")),
 ])
 def test_run_rejects_a_bad_config(capsys, tmp_path, sections, fragments):
     config = write_config(tmp_path, **sections)
