@@ -10,7 +10,7 @@ SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q -U "setuptools>=64" wheel "Cython>=3" "numpy>=2"
-	$(PY) -m pip install -q --no-build-isolation -e ".[test,report]"
+	$(PY) -m pip install -q --no-build-isolation -e ".[test,report,campaign]"
 	touch $@
 
 # build beside, then rename into place: a running simulation keeps its loaded kernels intact
