@@ -38,7 +38,8 @@ def _rows(name):
 
 
 def _is_package(row):
-    return row["shear_rate"] == "layers 2-4" and row["slip_velocity"] == "base grains" and not row["strain_rate"]
+    return (row["shear_rate"] == "layers 2-4" and row["slip_velocity"] == "base grains" and not row["strain_rate"]
+            and row["wall_friction"] == "base traction")
 
 
 #: A reading whose slip number is positive in fewer than this fraction of the runs is not drawn.
@@ -66,7 +67,7 @@ def main():
         for row in rows:
             if _is_package(row):
                 _point(axes, row, fmt="o", color="k", ms=5, zorder=4, label="package reading")
-            elif all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate")):
+            elif all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate", "wall_friction")):
                 _point(axes, row, fmt="o", color="C3", mfc="none", ms=8, mew=1.2, zorder=4,
                        label="chosen reading (decision rule)")
             else:

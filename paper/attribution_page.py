@@ -30,15 +30,17 @@ def _read(path):
 
 def _reading(row):
     rate = f"D_xy of {row['shear_rate']}" if row["strain_rate"] else row["shear_rate"]
-    return f"{row['slip_velocity']} / {rate}"
+    friction = "" if row["wall_friction"] == "base traction" else f"; μ_w {row['wall_friction']}"
+    return f"{row['slip_velocity']} / {rate}{friction}"
 
 
 def _same(row, chosen):
-    return all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate"))
+    return all(row[key] == chosen[key] for key in ("shear_rate", "slip_velocity", "strain_rate", "wall_friction"))
 
 
 def _is_package(row):
-    return _same(row, {"shear_rate": "layers 2-4", "slip_velocity": "base grains", "strain_rate": False})
+    return _same(row, {"shear_rate": "layers 2-4", "slip_velocity": "base grains", "strain_rate": False,
+                       "wall_friction": "base traction"})
 
 
 def _fit_cells(row):

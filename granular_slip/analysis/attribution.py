@@ -81,7 +81,7 @@ def _profiles(processed, rows):
     out = []
     for row in rows:
         with np.load(Path(processed) / "profiles" / f"{row['name']}.npz") as data:
-            out.append({key: data[key] for key in ("y", "velocity", "omega", "solid_fraction")})
+            out.append({key: data[key] for key in ("y", "velocity", "omega", "solid_fraction", "sxy_over_syy")})
     return out
 
 
@@ -89,6 +89,7 @@ def _record(fit, shape, floors, **columns):
     floor_A, floor_B = floors[shape]
     return {**columns, "shape": shape, "slip_velocity": fit.convention.slip_velocity,
             "shear_rate": fit.convention.shear_rate, "strain_rate": fit.convention.strain_rate,
+            "wall_friction": fit.convention.wall_friction,
             "n_runs": fit.n_runs, "n_points": fit.n_points, "A": fit.A, "A_low": fit.A_ci[0], "A_high": fit.A_ci[1],
             "B": fit.B, "B_low": fit.B_ci[0], "B_high": fit.B_ci[1],
             "I_w_min": fit.inertial_number[0], "I_w_max": fit.inertial_number[1],
@@ -144,7 +145,12 @@ def chosen_convention(table):
     if not eligible:
         raise ValueError(f"chosen_convention: no regular reading keeps I_w <= {limit:g}")
     best = min(eligible, key=lambda row: row["score"])
-    return Convention(best["shear_rate"], best["slip_velocity"], best["strain_rate"])
+    return convention_of(best)
+
+
+def convention_of(row):
+    """The :class:`Convention` of a row of :func:`analysis_table` (or of ``decision.json``'s ``chosen``)."""
+    return Convention(row["shear_rate"], row["slip_velocity"], row["strain_rate"], row["wall_friction"])
 
 
 def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_bootstrap=2000):
@@ -209,7 +215,7 @@ def transient_table(data_dir, *, studies=STUDIES):
     decision = data_dir / "processed" / "attribution" / "decision.json"
     if decision.exists():
         chosen = json.loads(decision.read_text())["chosen"]
-        conventions.append(Convention(chosen["shear_rate"], chosen["slip_velocity"], chosen["strain_rate"]))
+        conventions.append(convention_of(chosen))
     table = []
     for preset in dict.fromkeys(study.preset for study in studies):
         for name in preset_configs(preset):
@@ -255,10 +261,10 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     simulation = simulation_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
     write_table(out_dir / "analysis.csv", analysis)
     write_table(out_dir / "simulation.csv", simulation)
-    fits = {row["shape"]: row for row in analysis if Convention(row["shear_rate"], row["slip_velocity"],
-                                                                row["strain_rate"]) == chosen}
+    fits = {row["shape"]: row for row in analysis if convention_of(row) == chosen}
     decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
-                           "strain_rate": chosen.strain_rate, "label": chosen.label},
+                           "strain_rate": chosen.strain_rate, "wall_friction": chosen.wall_friction,
+                           "label": chosen.label},
                 "inertial_number_limit": LETTER_MAX_INERTIAL_NUMBER * INERTIAL_NUMBER_MARGIN,
                 "floors": {shape: {"A_relative": a, "B": b} for shape, (a, b) in floors.items()},
                 "fits": fits}

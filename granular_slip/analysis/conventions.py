@@ -33,6 +33,11 @@ The rolling part is omega d / 2 of the same grains: the base grains' for
 construction and reports the base grains' ratio), the lowest slab's mean omega
 for the profile readings. The flow-rate excess is Q / (Q - v_slip int phi dy) - 1.
 
+Wall friction mu_w of r = mu_w / mu_pw (:data:`WALL_FRICTIONS`): the base's tangential over
+normal traction of every step of the window (the package's), |sigma_xy / sigma_yy| of the lowest
+slab (the letter's definition, from the mirror-particle stress), or tan theta (its value under the
+momentum balance, which the letter finds).
+
 A reading that is not positive (a Bagnold extrapolation below zero) gives NaN,
 and a convention with fewer than three positive points has no fit.
 """
@@ -41,13 +46,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granular_slip.analysis.fit import LETTER_SLIP_LAWS, fit_slip_law, wall_ratio
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, fit_slip_law
 from granular_slip.analysis.scaling import diameter
 from granular_slip.analysis.shear import bagnold_fit, free_surface
 from granular_slip.sampling import SHEAR_RATE_BAND, band_shear_rate
 
 SHEAR_RATES = ("layers 2-4", "layers 1-2", "Bagnold at the wall", "depth average")
 SLIP_VELOCITIES = ("base grains", "first layer", "extrapolated", "Bagnold at the wall", "sliding part")
+WALL_FRICTIONS = ("base traction", "wall-slab stress", "tan theta")
 #: The band of ``"layers 1-2"`` [d].
 FIRST_LAYERS_BAND = (0.0, 2.0)
 
@@ -64,11 +70,14 @@ class Convention:
         A name of :data:`SLIP_VELOCITIES`.
     strain_rate : bool
         gamma_dot read as D_xy = (1/2) dv_x/dy.
+    wall_friction : str
+        A name of :data:`WALL_FRICTIONS`.
     """
 
     shear_rate: str = "layers 2-4"
     slip_velocity: str = "base grains"
     strain_rate: bool = False
+    wall_friction: str = "base traction"
 
     def __post_init__(self):
         if self.shear_rate not in SHEAR_RATES:
@@ -76,12 +85,17 @@ class Convention:
         if self.slip_velocity not in SLIP_VELOCITIES:
             raise ValueError(f"Convention.slip_velocity = {self.slip_velocity!r} must be one of "
                              f"{', '.join(SLIP_VELOCITIES)}")
+        if self.wall_friction not in WALL_FRICTIONS:
+            raise ValueError(f"Convention.wall_friction = {self.wall_friction!r} must be one of "
+                             f"{', '.join(WALL_FRICTIONS)}")
 
     @property
     def label(self):
-        """str: "v_slip <reading> / gamma_dot <reading>", with "D_xy" when read as a strain rate."""
+        """str: "v_slip <reading> / gamma_dot <reading>", with "D_xy" when read as a strain rate, and
+        the wall friction when it is not the base traction."""
         rate = f"D_xy of {self.shear_rate}" if self.strain_rate else self.shear_rate
-        return f"v_slip {self.slip_velocity} / γ̇ {rate}"
+        friction = "" if self.wall_friction == "base traction" else f", μ_w {self.wall_friction}"
+        return f"v_slip {self.slip_velocity} / γ̇ {rate}{friction}"
 
 
 #: The package's own reading.
@@ -89,9 +103,10 @@ PACKAGE_CONVENTION = Convention()
 
 
 def all_conventions():
-    """Every combination of :data:`SHEAR_RATES`, :data:`SLIP_VELOCITIES` and the strain-rate reading."""
-    return [Convention(rate, slip, strain) for slip in SLIP_VELOCITIES for rate in SHEAR_RATES
-            for strain in (False, True)]
+    """Every combination of :data:`SLIP_VELOCITIES`, :data:`SHEAR_RATES`, the strain-rate reading and
+    :data:`WALL_FRICTIONS`."""
+    return [Convention(rate, slip, strain, friction) for friction in WALL_FRICTIONS for slip in SLIP_VELOCITIES
+            for rate in SHEAR_RATES for strain in (False, True)]
 
 
 @dataclass(frozen=True)
@@ -100,6 +115,8 @@ class WallReading:
 
     Attributes
     ----------
+    ratio : float
+        r = mu_w / mu_pw [1].
     v_slip, v_rolling : float
         [m/s]; v_rolling = omega d / 2 of the grains read (clockwise positive).
     shear_rate : float
@@ -116,6 +133,7 @@ class WallReading:
         Q / (Q - v_slip int phi dy) - 1 [1].
     """
 
+    ratio: float
     v_slip: float
     v_rolling: float
     shear_rate: float
@@ -134,7 +152,8 @@ def wall_reading(row, profile, convention):
         A row of runs.csv (SI units).
     profile : mapping
         Its profiles: ``y`` (n_slabs,) [m], ``velocity`` (n_slabs, 2) [m/s], ``omega`` (n_slabs,)
-        [rad/s], ``solid_fraction`` (n_slabs,).
+        [rad/s], ``solid_fraction`` (n_slabs,), and for the wall-slab stress ``sxy_over_syy``
+        (n_slabs,).
     convention : Convention
 
     Returns
@@ -172,10 +191,16 @@ def wall_reading(row, profile, convention):
     if convention.strain_rate:
         rate *= 0.5
     positive = v_slip > 0 and rate > 0
+    if convention.wall_friction == "base traction":
+        friction = row["mu_w"]
+    elif convention.wall_friction == "wall-slab stress":
+        friction = abs(float(profile["sxy_over_syy"][0]))
+    else:
+        friction = row["tan_theta"]
     solid = float(np.sum(np.where(np.isfinite(vx), phi, 0.0)) * (y[1] - y[0]))
     flow = row["flow_rate"]
     return WallReading(
-        v_slip=float(v_slip), v_rolling=float(v_rolling), shear_rate=float(rate),
+        ratio=float(friction / row["mu_pw"]), v_slip=float(v_slip), v_rolling=float(v_rolling), shear_rate=float(rate),
         slip_number=float(v_slip / (rate * d)) if positive else math.nan,
         inertial_number=float(row["inertial_number_wall"] * abs(rate) / row["gamma_dot_wall"]),
         rolling_over_sliding=float(v_rolling / sliding) if sliding != 0 else math.nan,
@@ -230,8 +255,8 @@ def fit_convention(rows, profiles, convention, *, n_bootstrap=2000, seed=0):
     ConventionFit
     """
     readings = [wall_reading(row, profile, convention) for row, profile in zip(rows, profiles)]
-    points = [(wall_ratio(row), reading.slip_number) for row, reading in zip(rows, readings)
-              if math.isfinite(reading.slip_number)]
+    points = [(reading.ratio, reading.slip_number) for reading in readings
+              if math.isfinite(reading.slip_number) and 0 < reading.ratio < 1]
     nan2 = (math.nan, math.nan)
     if len(points) >= 3:
         fit = fit_slip_law(*zip(*points), n_bootstrap=n_bootstrap, seed=seed)

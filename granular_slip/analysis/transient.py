@@ -46,7 +46,8 @@ def transient_readings(config, path, conventions, *, window=TRANSIENT_WINDOW):
     for summary in window_summaries(config, path, window, ends, every_sample=False):
         profiles = summary["_profiles"]
         profile = {"y": profiles.y, "velocity": np.asarray(profiles.velocity), "omega": np.asarray(profiles.omega),
-                   "solid_fraction": np.asarray(profiles.solid_fraction)}
+                   "solid_fraction": np.asarray(profiles.solid_fraction),
+                   "sxy_over_syy": np.asarray(profiles.sxy_over_syy)}
         for convention in conventions:
             try:
                 reading = wall_reading(summary, profile, convention)
@@ -56,6 +57,7 @@ def transient_readings(config, path, conventions, *, window=TRANSIENT_WINDOW):
                          "mu_w": summary["mu_w"], "ratio": summary["mu_w"] / summary["mu_pw"],
                          "mean_velocity": summary["mean_velocity"], "slip_velocity": convention.slip_velocity,
                          "shear_rate": convention.shear_rate, "strain_rate": convention.strain_rate,
+                         "wall_friction": convention.wall_friction,
                          "slip_number": reading.slip_number if reading else math.nan,
                          "v_slip": reading.v_slip if reading else math.nan,
                          "gamma_dot": reading.shear_rate if reading else math.nan})

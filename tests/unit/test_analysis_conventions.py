@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from granular_slip.analysis.attribution import chosen_convention, scatter_floors
-from granular_slip.analysis.conventions import (PACKAGE_CONVENTION, SHEAR_RATES, SLIP_VELOCITIES, Convention,
+from granular_slip.analysis.conventions import (PACKAGE_CONVENTION, SHEAR_RATES, SLIP_VELOCITIES, WALL_FRICTIONS,
+                                                Convention,
                                                 all_conventions, fit_convention, letter_score, wall_reading)
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, partition_runs
 from granular_slip.analysis.shear import bagnold_fit
@@ -23,7 +24,7 @@ SURFACE = 30.0
 def _row(v_slip, **extra):
     row = {"v_slip": v_slip, "v_sliding": 0.8 * v_slip, "v_rolling": 0.2 * v_slip, "bed_height": SURFACE * D,
            "bed_height_over_d": SURFACE, "gamma_dot_wall": 50.0, "inertial_number_wall": 0.1, "density": 1000.0, "flow_rate": 1.0,
-           "mu_w": 0.55, "mu_pw": 0.8}
+           "mu_w": 0.55, "mu_pw": 0.8, "tan_theta": 0.5543}
     row.update(extra)
     return row
 
@@ -32,7 +33,7 @@ def _profile(velocity, omega0=-40.0):
     phi = np.where(Y < SURFACE, 0.75, 0.0)
     velocity = np.where(Y < SURFACE, velocity, np.nan)
     return {"y": Y * D, "velocity": np.column_stack((velocity, np.zeros_like(velocity))),
-            "omega": np.full(Y.shape, omega0), "solid_fraction": phi}
+            "omega": np.full(Y.shape, omega0), "solid_fraction": phi, "sxy_over_syy": np.full(Y.shape, -0.56)}
 
 
 def test_linear_profile_every_reading_of_the_shear_rate_is_its_slope():
@@ -86,7 +87,17 @@ def test_bad_names_are_refused():
         Convention("slope", "base grains")
     with pytest.raises(ValueError, match="slip_velocity"):
         Convention("layers 2-4", "centre")
-    assert len(all_conventions()) == 2 * len(SHEAR_RATES) * len(SLIP_VELOCITIES)
+    with pytest.raises(ValueError, match="wall_friction"):
+        Convention("layers 2-4", "base grains", False, "slope")
+    assert len(all_conventions()) == 2 * len(SHEAR_RATES) * len(SLIP_VELOCITIES) * len(WALL_FRICTIONS)
+
+
+def test_wall_friction_readings():
+    profile = _profile(0.1 + 50.0 * Y * D)
+    ratios = {friction: wall_reading(_row(0.1), profile, Convention(wall_friction=friction)).ratio
+              for friction in WALL_FRICTIONS}
+    assert ratios == pytest.approx({"base traction": 0.55 / 0.8, "wall-slab stress": 0.56 / 0.8,
+                                    "tan theta": 0.5543 / 0.8}, rel=1e-12)
 
 
 def test_package_reading_is_the_published_slip_number():
@@ -130,7 +141,7 @@ def test_letter_score_counts_the_larger_miss_in_units_of_the_uncertainty():
 def test_choice_skips_readings_outside_the_letters_inertial_numbers():
     def row(score, i_max, rate):
         return {"shape": "regular", "score": score, "I_w_max": i_max, "shear_rate": rate,
-                "slip_velocity": "base grains", "strain_rate": False}
+                "slip_velocity": "base grains", "strain_rate": False, "wall_friction": "base traction"}
     table = [row(1.0, 0.30, "layers 1-2"), row(2.0, 0.17, "depth average"), row(3.0, 0.10, "layers 2-4"),
              {**row(0.5, 0.1, "layers 2-4"), "shape": "elongated"}]
     assert chosen_convention(table) == Convention("depth average", "base grains")
