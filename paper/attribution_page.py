@@ -1,7 +1,7 @@
 """The generated part of the report page "What moves the slip law" (paper/attribution.md).
 
 Reads data/processed/attribution/ (``granular-slip attribution``): analysis.csv, simulation.csv,
-decision.json and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
+decision.json, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
 """
 import csv
 import json
@@ -128,6 +128,17 @@ def transient_markdown(transient):
             "every sample in it); the fits use the final 3 s window.\n")
 
 
+def cell_markdown(cell):
+    """The base case's slip number in the paper's 20 d cell and in a 40 d cell, under both readings."""
+    if not cell:
+        return ""
+    lines = ["| cell | length | tolerance | v_slip / γ̇ | slip number |", "|" + "---|" * 5]
+    for row in cell:
+        lines.append(f"| `{row['cell']}` | {number(row['length'])} d | {number(row['tolerance'])} | {_reading(row)} "
+                     f"| {number(row['slip_number'])} |")
+    return "\n".join(lines) + "\n"
+
+
 def markdown(directory):
     """The generated Markdown of the page, from ``directory`` (data/processed/attribution)."""
     directory = Path(directory)
@@ -138,6 +149,7 @@ def markdown(directory):
     decision = json.loads((directory / "decision.json").read_text())
     chosen = decision["chosen"]
     transient = _read(directory / "transient.csv") if (directory / "transient.csv").exists() else []
+    cell = _read(directory / "cell.csv") if (directory / "cell.csv").exists() else []
     floors = decision["floors"]
     parts = [
         "## The readings of the paper campaign\n",
@@ -151,7 +163,10 @@ def markdown(directory):
         "\n" + " ".join(verdict(shape, decision["fits"][shape]) for shape in SHAPES if shape in decision["fits"]) + "\n",
         "\n## The simulation settings\n",
         simulation_markdown(simulation, chosen),
-        "\n## The transient after the tilt\n",
+        "\n## The transient after the tilt, and the cell\n",
         transient_markdown(transient),
+        "\nThe base case (elongated pentagons, μ_pw 0.8) in the paper campaign's 20 d cell at tolerance 1e-3 "
+        "and in a 40 d cell at 1e-4:\n",
+        cell_markdown(cell),
     ]
     return "\n".join(parts)

@@ -1,12 +1,14 @@
 """What moves the slip law: every convention and simulation setting, fitted and scored against the letter.
 
-Two tables, both from committed processed data (``data/processed/<preset>/runs.csv`` and
+Tables from committed processed data (``data/processed/<preset>/runs.csv`` and
 ``profiles/``):
 
 * :func:`analysis_table`: the paper campaign's published fit sets (regular pentagons, elongated
   ones of the base factor) under every reading of :func:`granular_slip.analysis.conventions.all_conventions`;
 * :func:`simulation_table`: the simulation settings (:data:`STUDIES`), each against the paper runs of
-  the same grains and mu_pw, under the package's reading and the chosen one.
+  the same grains and mu_pw, under the package's reading and the chosen one;
+* :func:`cell_table`: the base case in the paper's 20 d cell and in a 40 d one;
+* :func:`transient_table` (from run files, not committed data): the windows after the tilt.
 
 The choice follows the decision rule of ``data/README.md``: on the regular pentagons, the reading of
 lowest :func:`~granular_slip.analysis.conventions.letter_score` whose wall inertial numbers stay
@@ -23,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from granular_slip.analysis.conventions import PACKAGE_CONVENTION, Convention, all_conventions, fit_convention, letter_score
+from granular_slip.analysis.conventions import (PACKAGE_CONVENTION, Convention, all_conventions, fit_convention,
+                                                letter_score, wall_reading)
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, partition_runs
 from granular_slip.analysis.transient import transient_readings
 from granular_slip.campaign import preset_configs, read_rows
@@ -200,6 +203,34 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
     return table
 
 
+#: The base case in a 40 d cell at tolerance 1e-4, against the paper's 20 d cell at 1e-3.
+CELL_PROBE = "probes/base_L40_tol1e-4"
+
+
+def cell_table(processed_dir, conventions):
+    """The base case's slip number in the paper's cell and in the probe's 40 d cell, under each reading.
+
+    Returns
+    -------
+    list of dict
+        Per (cell, convention): ``cell`` (the processed directory), ``length`` [d], ``tolerance``, the
+        reading's names, ``slip_number`` and ``ratio``.
+    """
+    processed_dir = Path(processed_dir)
+    probe = read_rows(processed_dir / CELL_PROBE / "runs.csv")[0]
+    paper = [row for row in read_rows(processed_dir / "paper" / "runs.csv") if row["name"] == probe["name"]]
+    table = []
+    for directory, row in (("paper", paper[0]), (CELL_PROBE, probe)):
+        (profile,) = _profiles(processed_dir / directory, [row])
+        for convention in conventions:
+            reading = wall_reading(row, profile, convention)
+            table.append({"cell": directory, "length": row["length"], "tolerance": row["tolerance"],
+                          "slip_velocity": convention.slip_velocity, "shear_rate": convention.shear_rate,
+                          "strain_rate": convention.strain_rate, "wall_friction": convention.wall_friction,
+                          "slip_number": reading.slip_number, "ratio": reading.ratio})
+    return table
+
+
 def transient_table(data_dir, *, studies=STUDIES):
     """The transient readings (:func:`~granular_slip.analysis.transient.transient_readings`) of every
     complete run file of the studies' presets under ``data_dir/runs/``, under the package's reading and
@@ -233,13 +264,13 @@ def transient_table(data_dir, *, studies=STUDIES):
 
 
 def write_table(path, table):
-    """Write a list of dicts as CSV (columns in first-seen order, floats with 6 significant digits)."""
+    """Write a list of dicts as CSV (columns in first-seen order, floats to the last digit)."""
     columns = list(dict.fromkeys(key for row in table for key in row))
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for row in table:
-        writer.writerow({key: f"{value:.6g}" if isinstance(value, float) else value for key, value in row.items()})
+        writer.writerow({key: repr(value) if isinstance(value, float) else value for key, value in row.items()})
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path) as temporary:
@@ -247,7 +278,7 @@ def write_table(path, table):
 
 
 def build(processed_dir, out_dir, *, n_bootstrap=2000):
-    """Write ``analysis.csv``, ``simulation.csv`` and ``decision.json`` into ``out_dir``.
+    """Write ``analysis.csv``, ``simulation.csv``, ``cell.csv`` and ``decision.json`` into ``out_dir``.
 
     Returns
     -------
@@ -261,6 +292,7 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     simulation = simulation_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
     write_table(out_dir / "analysis.csv", analysis)
     write_table(out_dir / "simulation.csv", simulation)
+    write_table(out_dir / "cell.csv", cell_table(processed_dir, (PACKAGE_CONVENTION, chosen)))
     fits = {row["shape"]: row for row in analysis if convention_of(row) == chosen}
     decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
                            "strain_rate": chosen.strain_rate, "wall_friction": chosen.wall_friction,
