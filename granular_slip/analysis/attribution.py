@@ -7,6 +7,7 @@ Tables from committed processed data (``data/processed/<preset>/runs.csv`` and
   ones of the base factor) under every reading of :func:`granular_slip.analysis.conventions.all_conventions`;
 * :func:`simulation_table`: the simulation settings (:data:`STUDIES`), each against the paper runs of
   the same grains and mu_pw, under the package's reading and the chosen one;
+* :func:`grain_table`: the candidate elongated grains (vertex axis, elliptic factor) at 29 deg, H = 30 d;
 * :func:`cell_table`: the base case in the paper's 20 d cell and in a 40 d one;
 * :func:`transient_table` (from run files, not committed data): the windows after the tilt.
 
@@ -203,6 +204,40 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
     return table
 
 
+#: The elongated grains the letter's may be: (preset, vertex axis, elliptic factor), the paper
+#: campaign's at the package's vertex placement and the major-axis pentagons.
+GRAINS = (("paper", "minor", 1.25), ("paper", "minor", 1.5), ("paper", "minor", 2.0),
+          ("major-axis-pentagons", "major", 1.5), ("major-axis-pentagons", "major", 2.0))
+
+
+def grain_table(processed_dir, floors, conventions, *, grains=GRAINS, n_bootstrap=2000):
+    """Each candidate elongated grain's slip law at 29 deg and H = 30 d, under each reading.
+
+    Returns
+    -------
+    list of dict
+        Per (grain, convention): ``preset``, ``vertex_axis``, ``wall_hours`` and the columns of
+        :func:`_record`; a grain without finished runs is left out.
+    """
+    processed_dir = Path(processed_dir)
+    table = []
+    for preset, axis, factor in grains:
+        csv_path = processed_dir / preset / "runs.csv"
+        if not csv_path.exists():
+            continue
+        rows = [row for row in partition_runs(read_rows(csv_path), shape="elongated", elliptic_factor=factor)[0]
+                if row["angle_deg"] == 29.0 and row["height"] == 30.0 and row["gravity"] == 9.81
+                and row["density"] == 1000.0]
+        if not rows:
+            continue
+        profiles = _profiles(processed_dir / preset, rows)
+        for convention in conventions:
+            fit = fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap)
+            table.append(_record(fit, "elongated", floors, preset=preset, vertex_axis=axis, elliptic_factor=factor,
+                                 wall_hours=sum(row["wall_seconds"] for row in rows) / 3600))
+    return table
+
+
 #: The base case in a 40 d cell at tolerance 1e-4, against the paper's 20 d cell at 1e-3.
 CELL_PROBE = "probes/base_L40_tol1e-4"
 
@@ -278,7 +313,8 @@ def write_table(path, table):
 
 
 def build(processed_dir, out_dir, *, n_bootstrap=2000):
-    """Write ``analysis.csv``, ``simulation.csv``, ``cell.csv`` and ``decision.json`` into ``out_dir``.
+    """Write ``analysis.csv``, ``simulation.csv``, ``grains.csv``, ``cell.csv`` and ``decision.json`` into
+    ``out_dir``.
 
     Returns
     -------
@@ -293,6 +329,8 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     write_table(out_dir / "analysis.csv", analysis)
     write_table(out_dir / "simulation.csv", simulation)
     write_table(out_dir / "cell.csv", cell_table(processed_dir, (PACKAGE_CONVENTION, chosen)))
+    write_table(out_dir / "grains.csv", grain_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen),
+                                                    n_bootstrap=n_bootstrap))
     fits = {row["shape"]: row for row in analysis if convention_of(row) == chosen}
     decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
                            "strain_rate": chosen.strain_rate, "wall_friction": chosen.wall_friction,
