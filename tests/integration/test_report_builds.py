@@ -37,13 +37,14 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
 
     sys.path.insert(0, str(ROOT / "paper"))
     try:
-        import generate_variables
+        from formatting import NOT_AVAILABLE, interval, number
+        from pages.fig1_hstop import verdict_label  # the pages package puts figures/ on the path
+        import paths  # figures/paths.py
     finally:
         sys.path.pop(0)
     from granular_slip.analysis.fit import fit_table, partition_runs, wall_ratio
     from granular_slip.campaign import base_columns, read_rows, run_label
 
-    paths = generate_variables.paths
     table = fit_table(paths.DATA, paths.preset())
     assert variables["preset"] == paths.preset()
     assert variables["n_runs"] == str(len(read_rows(paths.runs_csv())))
@@ -52,14 +53,14 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         entry = table.get(shape)
         fitted = entry is not None and entry["A"] is not None
         for name in ("A", "B"):
-            expected = generate_variables.number(entry[name]) if fitted else generate_variables.NOT_AVAILABLE
+            expected = number(entry[name]) if fitted else NOT_AVAILABLE
             assert variables[f"{name}_{shape}"] == expected
         if fitted:
-            assert variables[f"A_ci_{shape}"] == generate_variables.interval(entry["A_ci"])
+            assert variables[f"A_ci_{shape}"] == interval(entry["A_ci"])
             assert f"A = {variables[f'A_{shape}']} {variables[f'A_ci_{shape}']}" in variables[f"fit_{shape}"]
         assert variables[f"fit_{shape}"] in pages["results"]
         if fitted and entry["reduced_chi2"] is not None:
-            assert variables[f"chi2_{shape}"].startswith(generate_variables.number(entry["reduced_chi2"]) + " (")
+            assert variables[f"chi2_{shape}"].startswith(number(entry["reduced_chi2"]) + " (")
             assert f"{shape} {variables[f'chi2_{shape}']}" in pages["results"]
         assert variables[f"fit_{shape}"] in pages["comparison"]
         assert variables[f"verdict_{shape}"] in pages["comparison"]
@@ -68,7 +69,7 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     with_profiles = [row for row in steady if paths.profile_npz(row["name"]).exists()]
     assert len(variables["raw"]["shear_exponents"]) == len(with_profiles)
     base = base_columns(paths.preset())
-    assert all(f"{run_label(row, base)} | {generate_variables.number(row['duration'])} |"
+    assert all(f"{run_label(row, base)} | {number(row['duration'])} |"
                in (ROOT / "paper" / "_generated" / "runs.md").read_text() for row in read_rows(paths.runs_csv()))
     assert all(run_label(row, base) in pages["runs"] for row in read_rows(paths.runs_csv()))
     failures = read_rows(paths.processed() / "failures.csv")
@@ -79,19 +80,19 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         entry = table.get(shape)
         if entry is not None and entry["A"] is not None:  # our definition of gamma_dot_w refits to the published law
             ours = (f"| {shape} | layers 2-4 (ours) | slab centres in [1 d, 4 d] | {entry['n_points']} | "
-                    f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | ")
+                    f"{number(entry['A'])} {interval(entry['A_ci'])} | ")
             assert ours in (ROOT / "paper" / "_generated" / "shear_definitions.md").read_text()
             ours = (f"| {shape} | on y, unweighted (ours) | {entry['n_points']} | "  # the estimators refit our law
-                    f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} | "
-                    f"{generate_variables.number(entry['B'])} {generate_variables.interval(entry['B_ci'])} | ")
+                    f"{number(entry['A'])} {interval(entry['A_ci'])} | "
+                    f"{number(entry['B'])} {interval(entry['B_ci'])} | ")
             assert ours in (ROOT / "paper" / "_generated" / "estimators.md").read_text()
     base_factor = table["elongated"]["elliptic_factor"] if "elongated" in table else None
     if base_factor is not None and table["elongated"]["A"] is not None:
         entry = table["elongated"]
-        row = (f"| {generate_variables.number(base_factor)} | {entry['n_points']} | "
-               f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])} |")
+        row = (f"| {number(base_factor)} | {entry['n_points']} | "
+               f"{number(entry['A'])} {interval(entry['A_ci'])} |")
         assert row in (ROOT / "paper" / "_generated" / "elliptic_factors.md").read_text()
-        assert f"{generate_variables.number(entry['A'])} {generate_variables.interval(entry['A_ci'])}" in pages["method"]
+        assert f"{number(entry['A'])} {interval(entry['A_ci'])}" in pages["method"]
     if table.get(base["shape"], {}).get("A") is not None:  # each θ, H, g, rho_p variation beside the fit at its r
         law = table[base["shape"]]
         for row in partition_runs(read_rows(paths.runs_csv()), shape=base["shape"],
@@ -99,9 +100,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             if any(row[key] != base[key] for key in ("angle_deg", "height", "gravity", "density")):
                 ratio = wall_ratio(row)
                 predicted = law["A"] * (ratio / (1 - ratio)) ** law["B"]
-                assert (f"{run_label(row, base)} {generate_variables.number(ratio)} "
-                        f"{generate_variables.number(row['slip_number'])} ± "
-                        f"{generate_variables.number(row['slip_number_sem'], 2)} {generate_variables.number(predicted)} "
+                assert (f"{run_label(row, base)} {number(ratio)} "
+                        f"{number(row['slip_number'])} ± "
+                        f"{number(row['slip_number_sem'], 2)} {number(predicted)} "
                         f"{row['slip_number'] / predicted - 1:+.0%} "
                         f"{(row['slip_number'] - predicted) / row['slip_number_sem']:+.1f}") in pages["results"]
     ratios = []  # sigma_yy of the wall slab over the weight above it, recomputed from the profiles
@@ -111,13 +112,13 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             weight = (row["density"] * row["gravity"] * math.cos(math.radians(row["angle_deg"])) * width
                       * (phi[0] / 2 + np.sum(phi[1:])))
             ratios.append(profile["stress"][0, 1, 1] / weight)
-    assert (f"σ_yy is {generate_variables.interval((min(ratios), max(ratios)))} of the weight above it over "
+    assert (f"σ_yy is {interval((min(ratios), max(ratios)))} of the weight above it over "
             f"{len(ratios)} independent steady runs") in pages["results"]
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
-    assert f"{generate_variables.number(quick['A'])} {generate_variables.interval(quick['A_ci'])}" in pages["comparison"]
+    assert f"{number(quick['A'])} {interval(quick['A_ci'])}" in pages["comparison"]
     scatter = json.loads((paths.processed("quick") / "replicas.json").read_text())["regular"]
-    assert (f"{generate_variables.number(scatter['B_mean'])} ± {generate_variables.number(scatter['B_sd'])} "
-            f"{generate_variables.interval(scatter['B_interval'])}") in pages["comparison"]
+    assert (f"{number(scatter['B_mean'])} ± {number(scatter['B_sd'])} "
+            f"{interval(scatter['B_interval'])}") in pages["comparison"]
     from granular_slip.analysis.hstop import fit_brackets, read_hstop
     assert variables["hstop_from_flow"] in pages["results"]
     assert variables["hstop_not_firm"] in pages["results"]
@@ -128,13 +129,13 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     for key, directory in (("hstop_fit", paths.HSTOP), ("hstop_fit_from_flow", paths.HSTOP_FROM_FLOW)):
         law = fit_brackets(read_hstop(directory))  # each protocol's law, refitted from data/
         theta1 = (law.asymptote or law.fit).theta1_deg
-        assert f"θ₁ = {generate_variables.number(theta1)}°" in variables[key] and variables[key] in pages["results"]
+        assert f"θ₁ = {number(theta1)}°" in variables[key] and variables[key] in pages["results"]
     for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
-        assert f"h_stop({generate_variables.number(point.angle_deg)}°)" in variables["hstop_from_flow"]
+        assert f"h_stop({number(point.angle_deg)}°)" in variables["hstop_from_flow"]
         for t in point.trials:
-            n = generate_variables.number
-            assert (f"{n(t.angle_deg)} {n(t.height)} {n(t.launch_velocity)} {n(t.observed)} {n(t.mean_velocity)} "
-                    f"{generate_variables.verdict_label(t)}") in pages["results"]
+            assert (f"{number(t.angle_deg)} {number(t.height)} {number(t.launch_velocity)} {number(t.observed)} "
+                    f"{number(t.mean_velocity)} "
+                    f"{verdict_label(t)}") in pages["results"]
     assert all("{{" not in text for text in pages.values())
     # offline: MathJax comes with the book, no script is loaded from the network
     assert (html / "_static" / "mathjax" / "tex-chtml.js").exists()

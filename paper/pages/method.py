@@ -1,0 +1,142 @@
+"""The page 'Method' (paper/method.md): the preset's parameters, the steady-state and flow criteria,
+the fits' settings, the h_stop protocol, and the table of elliptic factors (elliptic_factors.md)."""
+import inspect
+import math
+
+from formatting import interval, number, percent
+from granular_slip.analysis import steady as steady_state
+from granular_slip.analysis.fit import CHI2_QUANTILE, CONFIDENCE, LETTER_SLIP_LAWS, fit_table
+from granular_slip.analysis.hstop import (DECELERATION, FLOW_VELOCITY, HIGH, HSTOP_BASE, LAUNCH, LOW,
+                                          MAX_BISECTIONS, MAX_OBSERVATION, MAX_OBSERVATION_AFTER_LAUNCH,
+                                          OBSERVATION_AFTER_LAUNCH, RESOLUTION, VERDICT_WINDOW,
+                                          VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS)
+from granular_slip.campaign import PRESETS, preset_configs
+from granular_slip.chute_run import SLIP_BATCHES
+from granular_slip.config import RunConfig
+
+from .shared import MIN_FIT_POINTS, NEAR_WALL, chi2_text, few_points_note
+
+
+def variables(campaign):
+    out = _configuration_variables(campaign.preset)
+    out.update(_criteria_variables(campaign.preset))
+    out.update(_hstop_protocol_variables())
+    out["lengthened_runs"] = _lengthened_runs(campaign.rows, campaign.preset)
+    out["slip_batches"] = str(SLIP_BATCHES)
+    out["slip_batches_dof"] = str(SLIP_BATCHES - 1)
+    out["chi2_expected"] = number((SLIP_BATCHES - 1) / (SLIP_BATCHES - 3), 2)
+    out["chi2_confidence"] = percent(CHI2_QUANTILE)
+    return out, {}
+
+
+def files(campaign, strings):
+    factors = {c.particles.elliptic_factor for c in preset_configs(campaign.preset).values()
+               if c.particles.shape == "elongated"}
+    return {"elliptic_factors.md": elliptic_factors_markdown(campaign.table, factors)}
+
+
+def _configuration_variables(preset):
+    """The parameters of the preset's base case and of the campaign."""
+    base = RunConfig.from_dict(PRESETS[preset].base)
+    p, c, s, r = base.particles, base.chute, base.solver, base.run
+    configs = preset_configs(preset).values()
+    return {
+        "base_angle": number(c.angle_deg), "base_height": number(c.height), "base_length": number(c.length),
+        "base_mu_pw": number(base.base.friction), "base_density": number(p.density), "base_gravity": number(c.gravity),
+        "base_elliptic_factor": number(p.elliptic_factor), "n_vertices": str(p.n_vertices),
+        "polydispersity": percent(p.polydispersity), "mu_p": number(p.friction), "e_p": number(p.restitution),
+        "e_pw": number(base.base.restitution), "diameter_mm": number(p.diameter * 1e3),
+        "dt_scaled": number(s.dt_scaled), "theta_scheme": number(s.theta), "tolerance": number(s.tolerance),
+        "duration": number(r.duration), "averaging_window": number(r.averaging_window),
+        "lengthening": _lengthening_rule(preset),
+        "sampling_interval": number(r.sampling_interval), "slab_width": number(r.slab_width),
+        "sample_steps": str(round(r.sampling_interval / base.dt())),
+        "near_wall_low": number(NEAR_WALL[0]), "near_wall_high": number(NEAR_WALL[1]),
+        "mu_pw_values": ", ".join(sorted({number(cfg.base.friction) for cfg in configs}, key=float)),
+    }
+
+
+def _lengthening_rule(preset):
+    """A sentence stating how far the preset lengthens a run that is not steady."""
+    extensions, run = PRESETS[preset].max_extensions, RunConfig.from_dict(PRESETS[preset].base).run
+    if not extensions:
+        return f"Runs are not lengthened: the verdict is the one at {number(run.duration)} s."
+    return (f"A run that flows but is not steady (below) at its end goes on, bit for bit from its end state, "
+            f"one more window at a time, at most {extensions} times "
+            f"({number(run.duration + extensions * run.averaging_window)} s), and is averaged over its last "
+            f"{number(run.averaging_window)} s: the letter averaged once the flow was steady.")
+
+
+def _criteria_variables(preset):
+    """The thresholds of the preset's steady-state verdict, the flow criterion and the fits."""
+    bound = PRESETS[preset].velocity_drift_bound
+    return {"steady_velocity_drift": percent(bound), "steady_energy_drift": percent(2 * bound),
+            "steady_momentum_balance": percent(steady_state.MOMENTUM_BALANCE),
+            "flow_velocity": number(FLOW_VELOCITY), "hstop_deceleration": percent(DECELERATION),
+            "hstop_window_loss": percent(WINDOW_LOSS),
+            "confidence": percent(CONFIDENCE),
+            "n_bootstrap": str(inspect.signature(fit_table).parameters["n_bootstrap"].default)}
+
+
+def _hstop_protocol_variables():
+    """The settings of both h_stop protocols (granular_slip.analysis.hstop)."""
+    base = RunConfig.from_dict(HSTOP_BASE)
+    return {"hstop_low": number(LOW), "hstop_high": number(HIGH), "hstop_resolution": number(RESOLUTION),
+            "hstop_max_bisections": str(MAX_BISECTIONS), "hstop_mu_pw": number(base.base.friction),
+            "hstop_density": number(base.particles.density), "hstop_length": number(base.chute.length),
+            "hstop_observe": number(base.run.duration), "hstop_window": number(VERDICT_WINDOW),
+            "hstop_window_after_launch": number(VERDICT_WINDOW_AFTER_LAUNCH),
+            "hstop_launch_angle": number(LAUNCH[0]), "hstop_launch_duration": number(LAUNCH[1]),
+            "hstop_observe_after_launch": number(OBSERVATION_AFTER_LAUNCH),
+            "hstop_max_observe": number(MAX_OBSERVATION),
+            "hstop_max_observe_after_launch": number(MAX_OBSERVATION_AFTER_LAUNCH)}
+
+
+def _lengthened_runs(rows, preset):
+    """A sentence naming the runs flowed longer than their configuration (unsteady at its end)."""
+    configs = preset_configs(preset)
+    longer = [row for row in rows if row["duration"] > configs[row["name"]].run.duration * (1 + 1e-9)]
+    if not longer:
+        return "No run has been lengthened so far."
+    return ("Lengthened: " + "; ".join(f"{row['name']} to {number(row['duration'])} s "
+                                       f"({'steady' if row['steady'] else 'still not steady'})" for row in longer) + ".")
+
+
+def elliptic_factors_markdown(table, factors):
+    """A and B per elliptic factor of the elongated pentagons, from the fit table.
+
+    Parameters
+    ----------
+    table : dict
+        :func:`granular_slip.analysis.fit.fit_table` of the preset.
+    factors : iterable of float
+        The factors the preset runs (each listed, fitted or not).
+    """
+    regular = table.get("regular")
+    relative = regular is not None and regular["A"] is not None
+    letter_ratio = LETTER_SLIP_LAWS["elongated"][0] / LETTER_SLIP_LAWS["regular"][0]
+    letter_shift = LETTER_SLIP_LAWS["elongated"][1] - LETTER_SLIP_LAWS["regular"][1]
+    lines = ["| elliptic factor | fitted runs | A | B | A / A<sub>regular</sub> | B − B<sub>regular</sub> "
+             "| χ² per degree of freedom |", "|---|---|---|---|---|---|---|"]
+    for factor in sorted(factors):
+        entry = table.get(f"elongated_ef{factor:g}")
+        if entry is None or entry["A"] is None:
+            count = 0 if entry is None else entry["n_points"]
+            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | | | | |")
+        else:
+            versus = (f"{number(entry['A'] / regular['A'])} | {entry['B'] - regular['B']:+.2f}" if relative
+                      else "n/a | n/a")
+            lines.append(f"| {number(factor)} | {entry['n_points']} | {number(entry['A'])} {interval(entry['A_ci'])} "
+                         f"| {number(entry['B'])} {interval(entry['B_ci'])} | {versus} | {chi2_text(entry)} |")
+    lines.append(f"| letter (factor not given) | | {number(LETTER_SLIP_LAWS['elongated'][0])} "
+                 f"| {number(LETTER_SLIP_LAWS['elongated'][1])} | {number(letter_ratio)} | {letter_shift:+.2f} | |")
+    fitted = {f: table[f"elongated_ef{f:g}"] for f in factors
+              if table.get(f"elongated_ef{f:g}") is not None and table[f"elongated_ef{f:g}"]["A"] is not None}
+    closest = ""
+    if relative and fitted:
+        factor = min(fitted, key=lambda f: abs(math.log(fitted[f]["A"] / regular["A"] / letter_ratio)))
+        closest = (f"\nThe factor whose A / A<sub>regular</sub> comes closest to the letter's "
+                   f"{number(letter_ratio)} is {number(factor)} ({number(fitted[factor]['A'] / regular['A'])}); "
+                   f"its A is still {number(LETTER_SLIP_LAWS['elongated'][0] / fitted[factor]['A'], 2)}× below the "
+                   f"letter's, as the regular pentagons' is {number(LETTER_SLIP_LAWS['regular'][0] / regular['A'], 2)}×.\n")
+    return "\n".join(lines) + "\n" + closest + few_points_note([entry["n_points"] for entry in fitted.values()])

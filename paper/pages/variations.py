@@ -1,0 +1,84 @@
+"""The section 'One master curve across θ, H, g and ρ_p?' of the page 'Results, figure by figure'
+(paper/results.md): each run of the base grain at another θ, H, g or ρ_p against the fit
+(variations.md), and the summary the comparison table gives of it."""
+import math
+
+import numpy as np
+import scipy.stats
+
+from formatting import NOT_AVAILABLE, number
+from granular_slip.analysis.fit import normalized_residuals, partition_runs, slip_law, wall_ratio
+from granular_slip.campaign import run_label, run_order
+from granular_slip.chute_run import SLIP_BATCHES
+
+from .shared import with_error
+
+
+def variables(campaign):
+    return _collapse_variables(campaign.rows, campaign.base, campaign.table), {}
+
+
+def files(campaign, strings):
+    return {"variations.md": variations_markdown(campaign.rows, campaign.base, campaign.table)}
+
+
+def _master_curve_residuals(rows, base, table):
+    """The fitted runs of the base grain against its fit: ``(varied, alone)``, lists of
+    ``(row, relative residual, residual in standard errors of the row's slip number)``, ``varied``
+    for the runs that differ from the base case in more than μ_pw, ``alone`` for the μ_pw series;
+    None without a fit of the base grain."""
+    entry = table.get(base["shape"])
+    if entry is None or entry["A"] is None:
+        return None
+    varied, alone = [], []
+    fitted = partition_runs(rows, shape=base["shape"], elliptic_factor=base["elliptic_factor"])[0]
+    for row, z in zip(fitted, normalized_residuals(fitted, entry["A"], entry["B"])):
+        item = (row, row["slip_number"] / slip_law(wall_ratio(row), entry["A"], entry["B"]) - 1, float(z))
+        differs = any(row[column] != base[column] for column in ("angle_deg", "height", "gravity", "density"))
+        (varied if differs else alone).append(item)
+    return sorted(varied, key=lambda item: run_order(item[0])), alone
+
+
+def _rms(values):
+    return math.sqrt(np.mean(np.square(values)))
+
+
+def _collapse_variables(rows, base, table):
+    """The table row's summary of :func:`_master_curve_residuals`."""
+    residuals = _master_curve_residuals(rows, base, table)
+    if residuals is None or not residuals[0]:
+        return {"collapse": NOT_AVAILABLE}
+    varied, alone = residuals
+    each = "; ".join(f"{run_label(row, base).split(', ', 1)[1]} {z:+.1f}" for row, _, z in varied)
+    return {"collapse": (f"residual from the fit, in standard errors: {each}; the μ<sub>pw</sub> series: rms "
+                         f"{_rms([z for _, _, z in alone]):.1f}")}
+
+
+def variations_markdown(rows, base, table):
+    """Do the runs at other θ, H, g and ρ_p fall on the master curve of the base grain? Each fitted run
+    of the base shape and factor that differs from the base case in more than μ_pw, beside the fit's
+    value at its r, and the scatter of the μ_pw runs about the same fit for scale."""
+    residuals = _master_curve_residuals(rows, base, table)
+    if residuals is None:
+        return "```{note}\nNo fit of the base grain yet.\n```\n"
+    varied, alone = residuals
+    if not varied:
+        return "```{note}\nNo fitted run of the base grain at another θ, H, g or ρ_p yet.\n```\n"
+    entry = table[base["shape"]]
+    lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r "
+             "| relative residual | residual / standard error |", "|---|---|---|---|---|---|"]
+    for row, relative, z in varied:
+        ratio = wall_ratio(row)
+        lines.append(f"| {run_label(row, base)} | {number(ratio)} | {with_error(row)} "
+                     f"| {number(slip_law(ratio, entry['A'], entry['B']))} | {relative:+.0%} | {z:+.1f} |")
+    series, z = [relative for _, relative, _ in alone], [z for _, _, z in alone]
+    scale = (f"The {len(series)} runs that vary only μ<sub>pw</sub> scatter about the same fit by "
+             f"{min(series):+.0%} to {max(series):+.0%} (rms {_rms(series):.0%}), "
+             f"{min(z):+.1f} to {max(z):+.1f} standard errors (rms {_rms(z):.1f}). If the fitted form held and "
+             f"the errors were the whole scatter, each residual in standard errors would be a t with "
+             f"{SLIP_BATCHES - 1} degrees of freedom (the errors are estimates from {SLIP_BATCHES} batches): rms "
+             f"{math.sqrt((SLIP_BATCHES - 1) / (SLIP_BATCHES - 3)):.1f}, beyond "
+             f"±{scipy.stats.t.ppf(0.975, SLIP_BATCHES - 1):.1f} in 5 % of runs and beyond "
+             f"±{scipy.stats.t.ppf(0.995, SLIP_BATCHES - 1):.1f} in 1 %.")
+    return (f"Fit: the {base['shape']} grain's ({len(varied) + len(alone)} runs, the ones below included).\n\n"
+            + "\n".join(lines) + "\n\n" + scale + "\n")
