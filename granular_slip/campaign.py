@@ -210,10 +210,10 @@ PRESETS["lmgc90-example-numerics"] = Preset(
 )
 PRESETS["major-axis-pentagons"] = Preset(
     description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
-                "factors 1.5 and 2, four mu_pw",
+                "factors 1.25 and 1.5, four mu_pw",
     base=_convention_base({"shape": "elongated", "elliptic_factor": 1.5, "vertex_axis": "major"}),
     variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
-                     for f in (1.5, 2.0) for m in CONVENTION_MU_PW),
+                     for f in (1.5, 1.25) for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
 

@@ -60,7 +60,7 @@ STUDIES = (
     Study("H4", "LMGC90's example numerics (dt √(g/d) 0.05, QM/16 1.666e-3, ≤ 1000 sweeps, alert 0.36 d)",
           "lmgc90-example-numerics", "regular", 1.0),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
-    Study("H3", "vertex 0 on the major axis, elliptic factor 2", "major-axis-pentagons", "elongated", 2.0),
+    Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
 
 
@@ -207,7 +207,7 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
 #: The elongated grains the letter's may be: (preset, vertex axis, elliptic factor), the paper
 #: campaign's at the package's vertex placement and the major-axis pentagons.
 GRAINS = (("paper", "minor", 1.25), ("paper", "minor", 1.5), ("paper", "minor", 2.0),
-          ("major-axis-pentagons", "major", 1.5), ("major-axis-pentagons", "major", 2.0))
+          ("major-axis-pentagons", "major", 1.25), ("major-axis-pentagons", "major", 1.5))
 
 
 def grain_table(processed_dir, floors, conventions, *, grains=GRAINS, n_bootstrap=2000):
