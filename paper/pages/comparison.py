@@ -70,7 +70,7 @@ def _claim_verdicts(steady):
     """Sentences saying whether the rolling, flow-rate and regime claims hold in our runs."""
     rolling = rolling_ratios(steady)
     if not rolling:
-        return {"verdict_claims": "No steady, flowing run yet tests the rolling, flow-rate and regime claims."}
+        return {"verdict_claims": "No steady, flowing run tests the rolling, flow-rate and regime claims."}
     sentences = []
     below = sum(value < LETTER["rolling_ratio"] for value in rolling)
     sentences.append(f"v_rolling/v_sliding is below the letter's {number(LETTER['rolling_ratio'])} in {below} of "
@@ -102,8 +102,8 @@ def table_markdown(v):
         ("flow rate over Coulomb sliding, max Q/Q<sub>no-slip</sub> − 1", f"up to {v['letter_flow_excess']}",
          f"elongated {v['flow_excess_elongated']}, regular {v['flow_excess_regular']}"),
         ("v<sub>rolling</sub> / v<sub>sliding</sub>", f"< {v['letter_rolling_ratio']}",
-         f"max {v['rolling_ratio_max']}; below {v['letter_rolling_ratio']} in {v['rolling_ratio_n_below']} "
-         f"of {v['rolling_ratio_n']} runs"),
+         f"median {v['rolling_ratio_median']}, max {v['rolling_ratio_max']}; below {v['letter_rolling_ratio']} in "
+         f"{v['rolling_ratio_n_below']} of {v['rolling_ratio_n']} runs"),
         ("one master curve across θ, H, g, ρ<sub>p</sub>", "\"the results from the simulations shape a monotonic "
          "master curve\"", v["collapse"]),
         ("inertial number I at the wall", f"{v['letter_inertial_low']} – {v['letter_inertial_high']}",
@@ -114,13 +114,15 @@ def table_markdown(v):
          "deviates only slightly from 1", f"median {v['sxy_over_syx_median']}, runs {v['sxy_over_syx_range']}"),
         ("base contact points at the Coulomb limit (sliding: r<sub>t</sub> = ±μ<sub>pw</sub> r<sub>n</sub>)",
          "not measured; slip below the sliding threshold, μ<sub>w</sub> < μ<sub>pw</sub>",
-         f"fraction {v['sliding_fractions']}"),
+         f"median {v['sliding_fraction_median']}, runs {v['sliding_fraction_range']} ({v['sliding_n']} runs, "
+         f"r ∈ {v['sliding_ratio_range']}); fraction − r: median {v['sliding_minus_ratio_median']}, "
+         f"runs {v['sliding_minus_ratio_range']}"),
         ("shear-rate exponent n, γ̇ ∝ (h − y)<sup>n</sup>", "\"(H − y)<sup>3/2</sup> behavior\" (Bagnold: n = 1/2, "
          "velocity deficit ∝ (h − y)<sup>3/2</sup>)",
          f"median {v['shear_exponent_median']}, runs {v['shear_exponent_range']} (fit over "
          f"[{v['shear_wall_band']} d, h − {v['shear_surface_band']} d])"),
-        ("h<sub>stop</sub> law θ<sub>1</sub>, θ<sub>2</sub>, L", "curve shown, no fit given",
-         f"tilted from rest: {v['hstop_fit']}; from a flowing bed: {v['hstop_fit_from_flow']}"),
+        ("h<sub>stop</sub> law (Pouliquen: θ<sub>1</sub>, θ<sub>2</sub>, L)", "curve shown, no fit given",
+         f"tilted from rest: {v['hstop_law']}<br>from a flowing bed: {v['hstop_law_from_flow']}"),
         ("simulations", f"more than {v['letter_n_simulations']}, up to {v['letter_max_particles']} particles",
          f"{v['n_runs']} runs ({v['n_steady']} steady and flowing), up to {v['max_bodies']} particles"),
         ("cost of the campaign", "not given",

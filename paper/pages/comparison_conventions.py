@@ -52,7 +52,7 @@ def shear_definitions_markdown(rows, base_factor):
             lines.append(f"| {shape} | {label} | {bands[name]} | {len(fitted)} | {number(fit.A)} {interval(fit.A_ci)} "
                          f"| {number(fit.B)} {interval(fit.B_ci)} | {number(relative)} |")
     if len(lines) == 2:
-        return "```{note}\nNo shape has three fitted runs with profiles yet.\n```\n"
+        return "```{note}\nNo shape has three fitted runs with profiles.\n```\n"
     return "\n".join(lines) + "\n\nLayer k is the slab between (k − 1) d and k d above the base.\n"
 
 
@@ -84,5 +84,5 @@ def estimators_markdown(rows, base_factor):
                         f"lies {letter_B - B_high:.2f} above the largest." if letter_B > B_high else
                         "lies inside the span."))
     if len(lines) == 2:
-        return "```{note}\nNo shape has three fitted runs yet.\n```\n"
+        return "```{note}\nNo shape has three fitted runs.\n```\n"
     return "\n".join(lines) + "\n\n" + " ".join(notes) + "\n"

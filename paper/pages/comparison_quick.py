@@ -57,14 +57,14 @@ def replicas_markdown():
         return ("The scatter between realisations is shown once `make campaign-replicas` has written "
                 "`data/processed/quick/replicas.json`.\n")
     table = json.loads(path.read_text())
-    lines = ["| shape | realisations | A per seed | A mean ± sd | A interval | B per seed | B mean ± sd "
-             "| B interval | left out |", "|" + "---|" * 9]
+    lines = ["| shape | realisations | A, range over the seeds | A mean ± sd | A interval "
+             "| B, range over the seeds | B mean ± sd | B interval | left out |", "|" + "---|" * 9]
     for shape in SHAPES:
         entry = table[shape]
         fits = entry["fits"]
         cells = [f"{shape} | {entry['n_realisations']}"]
         for key in ("A", "B"):
-            cells += [", ".join(number(f[key]) for f in fits),
+            cells += [f"{number(min(f[key] for f in fits))}–{number(max(f[key] for f in fits))}",
                       f"{number(entry[key + '_mean'])} ± {number(entry[key + '_sd'])}", interval(entry[key + "_interval"])]
         cells.append("; ".join(f"{name} ({why})" for f in fits for name, why in f["left_out"]) or "none")
         lines.append("| " + " | ".join(cells) + " |")

@@ -1,5 +1,7 @@
 """Fig. 3 of the page 'Results, figure by figure' (paper/results.md): the flow-rate excess over a
 Coulomb (no-slip) boundary and the rolling part of the slip."""
+import numpy as np
+
 from formatting import number, percent
 
 from .shared import LETTER, SHAPES
@@ -24,6 +26,7 @@ def variables(campaign):
         raw[f"flow_excess_{shape}"] = excess
     rolling = rolling_ratios(campaign.steady)
     out["rolling_ratio_max"] = number(max(rolling, default=None), 2)
+    out["rolling_ratio_median"] = number(float(np.median(rolling)) if rolling else None, 2)
     out["rolling_ratio_n_below"] = str(sum(value < LETTER["rolling_ratio"] for value in rolling))
     out["rolling_ratio_n"] = str(len(rolling))
     out["rolling_by_grain"] = _rolling_by_grain(campaign.steady)

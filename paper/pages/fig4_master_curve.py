@@ -24,11 +24,7 @@ def variables(campaign):
     inertial = inertial_numbers(campaign.steady)
     out["inertial_min"] = number(min(inertial, default=None), 2)
     out["inertial_max"] = number(max(inertial, default=None), 2)
-    at_limit = [(row["mu_w"] / row["mu_pw"], row["wall_sliding_fraction"]) for row in campaign.steady
-                if math.isfinite(row.get("wall_sliding_fraction", math.nan))]
-    out["sliding_fractions"] = (", ".join(f"{number(fraction, 2)} at r = {number(r, 2)}" for r, fraction in sorted(at_limit))
-                                if at_limit else NOT_AVAILABLE)
-    out["sliding_minus_ratio_max"] = number(max((abs(f - r) for r, f in at_limit), default=None), 2)
+    out.update(_coulomb_limit_variables(campaign.steady))
     errors = [row["slip_number_sem"] / row["slip_number"] for row in campaign.steady
               if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
     out["slip_error_median"] = percent(float(np.median(errors)) if errors else None)
@@ -38,6 +34,25 @@ def variables(campaign):
 
 def files(campaign, strings):
     return {}
+
+
+def _coulomb_limit_variables(steady):
+    """The fraction of the base contact points at the Coulomb limit over the steady, flowing runs: its
+    median and range, the range of r = μ_w/μ_pw they span, and how far the fraction lies from r."""
+    at_limit = [(row["mu_w"] / row["mu_pw"], row["wall_sliding_fraction"]) for row in steady
+                if math.isfinite(row.get("wall_sliding_fraction", math.nan))]
+    if not at_limit:
+        return {name: NOT_AVAILABLE for name in ("sliding_n", "sliding_fraction_median", "sliding_fraction_range",
+                                                 "sliding_ratio_range", "sliding_minus_ratio_median",
+                                                 "sliding_minus_ratio_range")}
+    ratios, fractions = zip(*at_limit)
+    offsets = [fraction - r for r, fraction in at_limit]
+    return {"sliding_n": str(len(at_limit)),
+            "sliding_fraction_median": number(float(np.median(fractions)), 2),
+            "sliding_fraction_range": interval((min(fractions), max(fractions)), 2),
+            "sliding_ratio_range": interval((min(ratios), max(ratios)), 2),
+            "sliding_minus_ratio_median": f"{float(np.median(offsets)):+.2f}",
+            "sliding_minus_ratio_range": f"[{min(offsets):+.2f}, {max(offsets):+.2f}]"}
 
 
 def _fit_variables(table, shape):
@@ -53,7 +68,7 @@ def _fit_variables(table, shape):
                     f"fit_{shape}": f"no fit ({out[f'n_fit_{shape}']} steady, flowing runs; {MIN_FIT_POINTS} needed)",
                     f"verdict_{shape}": f"With {out[f'n_fit_{shape}']} steady, flowing runs of {shape} pentagons "
                                         f"({MIN_FIT_POINTS} are needed) there is no fit to compare with the "
-                                        "letter's yet."})
+                                        "letter's."})
         return out
     out.update({f"A_{shape}": number(entry["A"]), f"B_{shape}": number(entry["B"]),
                 f"A_ci_{shape}": interval(entry["A_ci"]), f"B_ci_{shape}": interval(entry["B_ci"])})

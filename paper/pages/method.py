@@ -93,13 +93,17 @@ def _hstop_protocol_variables():
 
 
 def _lengthened_runs(rows, preset):
-    """A sentence naming the runs flowed longer than their configuration (unsteady at its end)."""
+    """A sentence counting the runs flowed longer than their configuration (unsteady at its end), the
+    durations they reach, and naming those still not steady (each run's flow time is on the page 'Every run')."""
     configs = preset_configs(preset)
     longer = [row for row in rows if row["duration"] > configs[row["name"]].run.duration * (1 + 1e-9)]
     if not longer:
-        return "No run has been lengthened so far."
-    return ("Lengthened: " + "; ".join(f"{row['name']} to {number(row['duration'])} s "
-                                       f"({'steady' if row['steady'] else 'still not steady'})" for row in longer) + ".")
+        return "No run is lengthened."
+    durations = [row["duration"] for row in longer]
+    unsteady = [row["name"] for row in longer if not row["steady"]]
+    return (f"{len(longer)} of the {len(rows)} runs are lengthened, to {number(min(durations))}–"
+            f"{number(max(durations))} s; {len(longer) - len(unsteady)} of them are steady at their end"
+            + (f", {len(unsteady)} are not ({', '.join(unsteady)})." if unsteady else "."))
 
 
 def elliptic_factors_markdown(table, factors):
@@ -122,7 +126,7 @@ def elliptic_factors_markdown(table, factors):
         entry = table.get(f"elongated_ef{factor:g}")
         if entry is None or entry["A"] is None:
             count = 0 if entry is None else entry["n_points"]
-            lines.append(f"| {number(factor)} | {count} | no fit yet ({MIN_FIT_POINTS} needed) | | | | |")
+            lines.append(f"| {number(factor)} | {count} | no fit ({MIN_FIT_POINTS} needed) | | | | |")
         else:
             versus = (f"{number(entry['A'] / regular['A'])} | {entry['B'] - regular['B']:+.2f}" if relative
                       else "n/a | n/a")

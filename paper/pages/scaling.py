@@ -17,7 +17,7 @@ def scaling_markdown(rows, base):
     """The runs at other g and rho_p beside the base case, in units of d, sqrt(d / g) and rho_p."""
     centre, others = scaling_family(rows, base)
     if centre is None or not others:
-        return ("```{note}\nNo g or ρ_p variation of the base case in this preset yet: the scaling is shown "
+        return ("```{note}\nNo g or ρ_p variation of the base case in this preset: the scaling is shown "
                 "when `data/processed/<preset>/runs.csv` holds the base case and one of them.\n```\n")
     labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "v_slip": "v<sub>slip</sub>/√(gd)",
               "gamma_dot_wall": "γ̇<sub>w</sub>√(d/g)", "inertial_number_wall": "I<sub>w</sub>", "mu_w": "μ<sub>w</sub>",

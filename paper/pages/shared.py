@@ -4,8 +4,6 @@ import inspect
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 import paths
 from formatting import NOT_AVAILABLE, number, percent
 from granular_slip.analysis.fit import CONFIDENCE, FEW_POINTS, CHI2_QUANTILE, fit_table
@@ -94,8 +92,3 @@ def few_points_note(counts):
     return (f"\nIntervals of fits through {' or '.join(map(str, few))} runs are the spread of fits through subsets "
             f"of the same runs, not {percent(CONFIDENCE)} confidence intervals: they understate the uncertainty "
             f"(below {FEW_POINTS} runs; `granular_slip.analysis.fit`).\n")
-
-
-def median(values):
-    """The median of ``values`` as a float, None for none."""
-    return float(np.median(values)) if len(values) else None

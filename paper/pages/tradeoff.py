@@ -47,7 +47,7 @@ def presets_markdown():
     """The solver presets with their measured cost and errors (data/processed/convergence/steady_front.json)."""
     source = paths.PROCESSED / "convergence" / "steady_front.json"
     if not source.exists():
-        return "```{note}\nNo speed/accuracy front yet: run `bench/steady_front.py`.\n```\n"
+        return "```{note}\nNo speed/accuracy front: `bench/steady_front.py` measures it.\n```\n"
     study = json.loads(source.read_text())
     settings = study["summary"]["settings"]
     labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "mu_w": "μ<sub>w</sub>", "phi_bulk": "bulk φ",

@@ -44,14 +44,18 @@ def _rms(values):
 
 
 def _collapse_variables(rows, base, table):
-    """The table row's summary of :func:`_master_curve_residuals`."""
+    """The table row's summary of :func:`_master_curve_residuals`: the range, median and rms of the
+    varied runs' residuals in standard errors, the largest named, beside the rms of the μ_pw series."""
     residuals = _master_curve_residuals(rows, base, table)
     if residuals is None or not residuals[0]:
         return {"collapse": NOT_AVAILABLE}
     varied, alone = residuals
-    each = "; ".join(f"{run_label(row, base).split(', ', 1)[1]} {z:+.1f}" for row, _, z in varied)
-    return {"collapse": (f"residual from the fit, in standard errors: {each}; the μ<sub>pw</sub> series: rms "
-                         f"{_rms([z for _, _, z in alone]):.1f}")}
+    z, series = [value for _, _, value in varied], [value for _, _, value in alone]
+    largest = max(varied, key=lambda item: abs(item[2]))[0]
+    return {"collapse": (f"{len(varied)} runs at another θ, H, g or ρ<sub>p</sub>: residual from the fit "
+                         f"{min(z):+.1f} to {max(z):+.1f} standard errors, median {float(np.median(z)):+.1f}, rms "
+                         f"{_rms(z):.1f} (largest: {run_label(largest, base).split(', ', 1)[1]}); the "
+                         f"{len(alone)} runs of the μ<sub>pw</sub> series: rms {_rms(series):.1f}")}
 
 
 def variations_markdown(rows, base, table):
@@ -60,10 +64,10 @@ def variations_markdown(rows, base, table):
     value at its r, and the scatter of the μ_pw runs about the same fit for scale."""
     residuals = _master_curve_residuals(rows, base, table)
     if residuals is None:
-        return "```{note}\nNo fit of the base grain yet.\n```\n"
+        return "```{note}\nNo fit of the base grain.\n```\n"
     varied, alone = residuals
     if not varied:
-        return "```{note}\nNo fitted run of the base grain at another θ, H, g or ρ_p yet.\n```\n"
+        return "```{note}\nNo fitted run of the base grain at another θ, H, g or ρ_p.\n```\n"
     entry = table[base["shape"]]
     lines = ["| run | r = μ<sub>w</sub>/μ<sub>pw</sub> | v<sub>slip</sub>/(γ̇<sub>w</sub> d) | fit at r "
              "| relative residual | residual / standard error |", "|---|---|---|---|---|---|"]

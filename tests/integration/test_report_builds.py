@@ -7,6 +7,7 @@ in place, as ``make report`` does.
 import importlib.util
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -43,7 +44,7 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     finally:
         sys.path.pop(0)
     from granular_slip.analysis.fit import fit_table, partition_runs, wall_ratio
-    from granular_slip.campaign import base_columns, read_rows, run_label
+    from granular_slip.campaign import base_columns, preset_configs, read_rows, run_label
 
     table = fit_table(paths.DATA, paths.preset())
     assert variables["preset"] == paths.preset()
@@ -93,18 +94,41 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
                f"{number(entry['A'])} {interval(entry['A_ci'])} |")
         assert row in (ROOT / "paper" / "_generated" / "elliptic_factors.md").read_text()
         assert f"{number(entry['A'])} {interval(entry['A_ci'])}" in pages["method"]
+    table_md = (ROOT / "paper" / "_generated" / "table.md").read_text()
     if table.get(base["shape"], {}).get("A") is not None:  # each θ, H, g, rho_p variation beside the fit at its r
-        law = table[base["shape"]]
+        law, varied = table[base["shape"]], []
         for row in partition_runs(read_rows(paths.runs_csv()), shape=base["shape"],
                                   elliptic_factor=base["elliptic_factor"])[0]:
             if any(row[key] != base[key] for key in ("angle_deg", "height", "gravity", "density")):
                 ratio = wall_ratio(row)
                 predicted = law["A"] * (ratio / (1 - ratio)) ** law["B"]
+                varied.append((row["slip_number"] - predicted) / row["slip_number_sem"])
                 assert (f"{run_label(row, base)} {number(ratio)} "
                         f"{number(row['slip_number'])} ± "
                         f"{number(row['slip_number_sem'], 2)} {number(predicted)} "
                         f"{row['slip_number'] / predicted - 1:+.0%} "
-                        f"{(row['slip_number'] - predicted) / row['slip_number_sem']:+.1f}") in pages["results"]
+                        f"{varied[-1]:+.1f}") in pages["results"]
+        if varied:  # the table's row summarizes them: count, range, median
+            summary = (f"{len(varied)} runs at another θ, H, g or ρ<sub>p</sub>: residual from the fit "
+                       f"{min(varied):+.1f} to {max(varied):+.1f} standard errors, median {np.median(varied):+.1f}, ")
+            assert variables["collapse"].startswith(summary) and variables["collapse"] in table_md
+    at_limit = [(row["mu_w"] / row["mu_pw"], row["wall_sliding_fraction"]) for row in steady  # base contacts sliding
+                if math.isfinite(row.get("wall_sliding_fraction", math.nan))]
+    if at_limit:  # the table's row: median, range and count, not one entry per run
+        r, fraction = np.array(at_limit).T
+        assert (f"| median {number(np.median(fraction), 2)}, runs {interval((fraction.min(), fraction.max()), 2)} "
+                f"({len(at_limit)} runs, r ∈ {interval((r.min(), r.max()), 2)}); fraction − r: median "
+                f"{np.median(fraction - r):+.2f}, runs [{np.min(fraction - r):+.2f}, {np.max(fraction - r):+.2f}] |"
+                ) in table_md
+        assert " at r = " not in table_md
+    rolling = [abs(row["v_rolling"] / row["v_sliding"]) for row in steady if row["v_sliding"] != 0]
+    assert (f"median {number(np.median(rolling), 2)}, max {number(max(rolling), 2)}; below 0.1 in "
+            f"{sum(value < 0.1 for value in rolling)} of {len(rolling)} runs") in table_md
+    configs = preset_configs(paths.preset())
+    lengthened = [row for row in read_rows(paths.runs_csv())
+                  if row["duration"] > configs[row["name"]].run.duration * (1 + 1e-9)]
+    if lengthened:
+        assert f"{len(lengthened)} of the {variables['n_runs']} runs are lengthened" in pages["method"]
     ratios = []  # sigma_yy of the wall slab over the weight above it, recomputed from the profiles
     for row in partition_runs(read_rows(paths.runs_csv()))[0]:
         with np.load(paths.profile_npz(row["name"])) as profile:
@@ -117,21 +141,41 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     quick = json.loads((paths.processed("quick") / "slip_law.json").read_text())["elongated"]
     assert f"{number(quick['A'])} {interval(quick['A_ci'])}" in pages["comparison"]
     scatter = json.loads((paths.processed("quick") / "replicas.json").read_text())["regular"]
-    assert (f"{number(scatter['B_mean'])} ± {number(scatter['B_sd'])} "
+    seeds = [fit["B"] for fit in scatter["fits"]]  # the seeds' range, then mean ± sd and the interval
+    assert (f"{number(min(seeds))}–{number(max(seeds))} {number(scatter['B_mean'])} ± {number(scatter['B_sd'])} "
             f"{interval(scatter['B_interval'])}") in pages["comparison"]
     from granular_slip.analysis.hstop import fit_brackets, read_hstop
+    from_rest = {p.angle_deg: p for p in read_hstop(paths.HSTOP)}
+    both = [(p, from_rest[p.angle_deg]) for p in read_hstop(paths.HSTOP_FROM_FLOW) if p.angle_deg in from_rest]
+    if both:  # the stopping protocol's brackets against those tilted from rest, counted
+        lower = sum(flow.high <= rest.low for flow, rest in both)
+        assert f"at {lower} of the {len(both)} angles measured both ways" in variables["hstop_from_flow"]
     assert variables["hstop_from_flow"] in pages["results"]
     assert variables["hstop_not_firm"] in pages["results"]
     for label, directory in (("tilted from rest", paths.HSTOP), ("from a flowing bed", paths.HSTOP_FROM_FLOW)):
         bracketed = [p for p in read_hstop(directory) if p.bracketed]
         loose = sum(not p.low_is_firm for p in bracketed)
         assert f"{loose} of {len(bracketed)} {label}" in variables["hstop_not_firm"]
-    for key, directory in (("hstop_fit", paths.HSTOP), ("hstop_fit_from_flow", paths.HSTOP_FROM_FLOW)):
+    for label, key, directory in (("tilted from rest", "hstop_fit", paths.HSTOP),
+                                  ("from a flowing bed", "hstop_fit_from_flow", paths.HSTOP_FROM_FLOW)):
         law = fit_brackets(read_hstop(directory))  # each protocol's law, refitted from data/
         theta1 = (law.asymptote or law.fit).theta1_deg
         assert f"θ₁ = {number(theta1)}°" in variables[key] and variables[key] in pages["results"]
-    for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every trial of the stopping protocol, as in data/
-        assert f"h_stop({number(point.angle_deg)}°)" in variables["hstop_from_flow"]
+        line = f"{label}: θ₁ = {number(theta1)}° {interval((law.asymptote or law.fit).theta1_ci)}, "
+        line += (f"c = {number(law.asymptote.c)} d {interval(law.asymptote.c_ci)}" if law.asymptote else
+                 f"θ₂ = {number(law.fit.theta2_deg)}° {interval(law.fit.theta2_ci)}")
+        assert line in table_md  # the table's h_stop row: one short line per protocol
+    hstop_row = next(row for row in table_md.splitlines() if row.startswith("| h<sub>stop</sub> law"))
+    assert hstop_row.count("<br>") == 1 and "three-parameter fit" not in hstop_row  # why L is not fixed: Fig. 1
+
+    def bracket(point):
+        if point.bracketed:
+            return f"∈ [{number(point.low)}, {number(point.high)}] d"
+        return f"> {number(point.low)} d" if math.isinf(point.high) else f"< {number(point.high)} d"
+
+    for point in read_hstop(paths.HSTOP_FROM_FLOW):  # every bracket and trial of the stopping protocol, as in data/
+        rest = bracket(from_rest[point.angle_deg]) if point.angle_deg in from_rest else NOT_AVAILABLE
+        assert f"{number(point.angle_deg)} {rest} {bracket(point)}" in pages["results"]
         for t in point.trials:
             assert (f"{number(t.angle_deg)} {number(t.height)} {number(t.launch_velocity)} {number(t.observed)} "
                     f"{number(t.mean_velocity)} "
@@ -144,3 +188,9 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     for figure in ("fig2_stress_ratios", "fig3_profiles", "fig4_master_curve", "scaling_collapse",
                    "contact_stress_probe"):
         assert (html / "_images" / f"{figure}.png").exists()
+    # each figure names its VTK files, and build.py has written every file named
+    named = set(re.findall(r"figures/out/vtk/[\w./]+\w", pages["results"]))
+    assert {f"figures/out/vtk/{name}" for name in (
+        "fig1_hstop_shapes.vtu", "fig1_hstop_points.vtu", "fig2_stress_ratios.vtm", "fig3_profiles.vtm",
+        "fig4_master_curve.vtu", "base_case_flowing/run.pvd")} <= named
+    assert all((ROOT / name).exists() for name in named), sorted(name for name in named if not (ROOT / name).exists())
