@@ -4,7 +4,7 @@ import pytest
 from _chute_configs import SMALL
 from _run_equality import assert_same_results
 
-from granular_slip.analysis import hstop
+from granular_slip.analysis.hstop import protocol as hstop
 from granular_slip.analysis.hstop import FLOWING, SLOWING, make_hstop_config, observation_chain, run_hstop_point
 from granular_slip.campaign import run_name
 from granular_slip.chute_run import ChuteRun, end_state_path

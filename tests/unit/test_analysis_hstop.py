@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from granular_slip.analysis import hstop as module_under_test
+from granular_slip.analysis.hstop import protocol as module_under_test
+from granular_slip.analysis.hstop import verdicts
 from granular_slip.analysis.hstop import (AT_REST, FLOWING, HSTOP_BASE, LAUNCH_SAMPLE, MAX_OBSERVATION,
                                           MAX_OBSERVATION_AFTER_LAUNCH, OBSERVATION_AFTER_LAUNCH, SLOWING,
                                           VERDICT_WINDOW, VERDICT_WINDOW_AFTER_LAUNCH, WINDOW_LOSS, Bisection,
@@ -274,7 +275,7 @@ def test_fit_rejects_bad_input(angles, heights, message):
 
 
 def test_docstring_examples_run():
-    result = doctest.testmod(module_under_test)
+    result = doctest.testmod(verdicts)
     assert result.attempted > 0 and result.failed == 0
 
 
