@@ -21,9 +21,10 @@ import numpy as np
 
 from granular_slip.analysis.stress_balance import wall_slab_balance
 from granular_slip.campaign import write_profiles
-from granular_slip.chute_run import PROFILE_UNITS, window_indices, summarize
+from granular_slip.chute_run import PROFILE_UNITS, summarize
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
+from granular_slip.run_recording import window_indices
 
 #: Slabs of "the bed": centres between 1.5 d and 0.8 H above the base, solid fraction above 0.5.
 BED = (1.5, 0.8)

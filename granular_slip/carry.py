@@ -19,11 +19,12 @@ import shutil
 from pathlib import Path
 
 from granular_slip.campaign import exclusive
-from granular_slip.chute_run import checkpoint_path, end_state_path, window_indices
+from granular_slip.chute_run import checkpoint_path, end_state_path
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import RunFileError, load_run, read_run_header, write_run
+from granular_slip.run_recording import window_indices
 
 SUFFIX = ".h5.checkpoint"
 

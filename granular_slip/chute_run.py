@@ -1,28 +1,20 @@
-"""A whole chute run: deposit, tilt, flow, sample, write the run file.
+"""A whole chute run: deposit, tilt, flow, finish with the run file.
 
 With ``chute.launch_angle_deg`` the tilt goes to that angle, and the chute is
 set to ``chute.angle_deg`` after ``chute.launch_duration`` (a whole number of
 steps, counted from the tilt, as every time below): the bed is observed on its
 chute after being set flowing on a steeper one.
 
-Sampling during the flow (times counted from the tilt):
-
-* every ``run.sampling_interval``: one row of the time series (kinetic energy,
-  mean velocity, base stresses, solver cost, overlaps). Kinetic energy,
-  velocity, contacts and overlaps are those of the sampled step; the base
-  stresses and the solver cost are averages over the steps of the interval
-  (the base impulses summed over them), so that over any run of samples the
-  mean base stresses balance the weight up to the change of momentum;
-* every ``run.snapshot_interval``, and every sample inside the final
-  ``run.averaging_window``: a snapshot (a Frame) in the run file;
-* at the end, profiles and wall quantities from the window's samples, with the
-  steady-state verdict of :mod:`granular_slip.analysis.steady`; the wall friction
-  mu_w is the window's base traction ratio from the series (every step), see
-  :func:`summarize`. The slip number and every profile carry a batch-means
-  standard error (``slip_number_sem``, ``<profile>_sem``). The profiles' contact
-  stress averages the single-step forces of the window's frames, or, with
-  ``run.contact_stress = "every_step"``, the forces of every step: each window
-  frame then keeps the mean contact stress of its sampling interval beside it.
+During the flow the run records its time series and snapshots
+(:mod:`granular_slip.run_recording`). At the end come profiles and wall
+quantities from the window's samples, with the steady-state verdict of
+:mod:`granular_slip.analysis.steady`; the wall friction mu_w is the window's
+base traction ratio from the series (every step), see :func:`summarize`. The
+slip number and every profile carry a batch-means standard error
+(``slip_number_sem``, ``<profile>_sem``). The profiles' contact stress averages
+the single-step forces of the window's frames, or, with
+``run.contact_stress = "every_step"``, the forces of every step: each window
+frame then keeps the mean contact stress of its sampling interval beside it.
 
 A complete run file is never run again: resumed, it is summarized anew by the
 current analysis (:func:`summarize_run_file`), which is how a campaign records
@@ -58,34 +50,18 @@ from tqdm import tqdm
 
 from granular_slip.analysis.steady import steady_state
 from granular_slip.chute import MAX_SETTLE_FACTOR, at_rest, chute_simulation, tilted_gravity
-from granular_slip.config import ConfigError, RunConfig
+from granular_slip.config import RunConfig
 from granular_slip.io.atomic import check_writable
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
 from granular_slip.io.runfile import RunFileError, collect_provenance, load_run, read_run_header, write_run
+from granular_slip.run_recording import FlowRecording, step_counts, window_frames, window_indices, window_stress
 from granular_slip.sampling import Profiles, SlabGrid, WallSlip, bulk_solid_fraction
-from granular_slip.sampling.profiles import contact_stress_sums
 
 #: Keys of [run] a lengthened run may change (see ChuteRun._check_extension): its flow and window,
 #: and how its new window's contact stress is averaged, which only observes the flow.
 EXTENDABLE_KEYS = ("duration", "averaging_window", "contact_stress")
-#: The steady-state verdict fits lines through the window's samples: it needs at least this many.
-MIN_WINDOW_SAMPLES = 3
 #: Signals that stop a run at the next step boundary, its checkpoint written (:class:`RunInterrupted`).
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-SERIES_UNITS = {
-    "time": "s",
-    "kinetic_energy": "J/m",
-    "mean_velocity": "m/s",
-    "base_normal_stress": "Pa",
-    "base_shear_stress": "Pa",
-    "iterations_mean": "1",
-    "iterations_max": "1",
-    "unconverged_steps": "1",
-    "n_contacts": "1",
-    "mean_overlap": "m",
-    "max_overlap": "m",
-}
 
 
 class RunInterrupted(Exception):
@@ -128,6 +104,11 @@ def _stop_requests():
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
 
 
+def _recorded(name, doc):
+    """A read-only attribute of a ChuteRun that is its recording's ``name``."""
+    return property(lambda run: getattr(run.recording, name), doc=doc)
+
+
 class ChuteRun:
     """One chute run from a :class:`~granular_slip.config.RunConfig`.
 
@@ -139,41 +120,45 @@ class ChuteRun:
     resume : bool
         Continue from ``path``'s checkpoint if there is one, else from its end state if there is
         one (a complete run, lengthened or summarized again).
+
+    Attributes
+    ----------
+    recording : FlowRecording
+        What the flow records (:mod:`granular_slip.run_recording`). ``series``, ``frames``,
+        ``frame_stress``, ``frames_dropped`` and the sampling cadence (``sample_every``,
+        ``snapshot_every``, ``window_steps``, ``every_step_stress``) are read from it.
     """
 
     def __init__(self, config, path, *, resume=False):
         self.config = config
         self.path = Path(path)
         self.checkpoint_path = checkpoint_path(self.path)
-        run = config.run
-        steps = _step_counts(config)
-        self.sample_every, self.snapshot_every = steps["sample_every"], steps["snapshot_every"]
-        self.flow_steps, self.window_steps = steps["flow_steps"], steps["window_steps"]
-        self.settle_steps, self.launch_steps = steps["settle_steps"], steps["launch_steps"]
-        if self.window_steps // self.sample_every < MIN_WINDOW_SAMPLES:
-            raise ConfigError(
-                f"run.averaging_window = {run.averaging_window!r} is out of range: must hold at least "
-                f"{MIN_WINDOW_SAMPLES} samples of run.sampling_interval = {run.sampling_interval!r} s")
+        steps = step_counts(config)
+        self.flow_steps, self.settle_steps, self.launch_steps = (steps["flow_steps"], steps["settle_steps"],
+                                                                 steps["launch_steps"])
+        self.recording = FlowRecording(config)
         check_writable(self.path)  # before the deposit, not at its first checkpoint
         self.sim = chute_simulation(config)
         self.phase = "settle"
         self.tilt_step = None
         self.bed_height = math.nan
         self.settled_at_rest = False
-        self.series = {name: [] for name in SERIES_UNITS}
-        self.frames = []
-        self.frame_stress = []  # beside each frame: its interval's mean contact stress sums, or None
-        self.every_step_stress = run.contact_stress == "every_step"
-        self._stress_sum = np.zeros((0, 4))
-        self._stress_steps = 0
         self.wall_seconds = 0.0
-        self._interval = []
         self.restored_from = None
-        self.frames_dropped = 0  # snapshots left behind when the run was carried (granular_slip.carry)
         if resume:
             saved = next((p for p in (self.checkpoint_path, end_state_path(self.path)) if p.exists()), None)
             if saved is not None:
                 self._restore(saved)
+
+    # ------------------------------------------------------------ recording
+    series = _recorded("series", "dict of str to list of float: The time series so far, a value per sample.")
+    frames = _recorded("frames", "list of Frame: The tilt's frame, then the snapshots and the window's samples.")
+    frame_stress = _recorded("frame_stress", "list: Beside each frame, its interval's mean contact stress, or None.")
+    frames_dropped = _recorded("frames_dropped", "int: Snapshots left behind when the run was carried.")
+    sample_every = _recorded("sample_every", "int: Steps between samples.")
+    snapshot_every = _recorded("snapshot_every", "int: Steps between snapshots.")
+    window_steps = _recorded("window_steps", "int: Steps of the averaging window.")
+    every_step_stress = _recorded("every_step_stress", "bool: The window's contact stress averages every step.")
 
     # ----------------------------------------------------------------- loop
     @property
@@ -232,50 +217,20 @@ class ChuteRun:
         return self.phase == "flow" and self.sim.step_count - self.tilt_step >= self.flow_steps
 
     def _after_step(self, report):
-        sim = self.sim
         if self.phase == "settle":
-            long_enough = sim.step_count >= self.settle_steps
-            rest = long_enough and sim.step_count % 100 == 0 and at_rest(sim)
-            if rest or sim.step_count >= MAX_SETTLE_FACTOR * self.settle_steps:
-                self.settled_at_rest = bool(rest)
-                self._tilt()
-            return
-        base = sim.contacts.bodies[:, 0] < 0
-        impulses = sim.impulses[base]
-        self._interval.append((report.iterations, report.converged,
-                               float(np.sum(impulses[:, 0])), float(np.sum(impulses[:, 1]))))
-        flow_step = sim.step_count - self.tilt_step
-        if flow_step == self.launch_steps:  # the launch is over: the chute goes to its angle
-            sim.set_gravity(tilted_gravity(self.config.chute.angle_deg, self.config.chute.gravity))
-        if flow_step % self.sample_every == 0:
-            self._sample(flow_step)
-        in_window = flow_step > self.flow_steps - self.window_steps
-        window_sample = in_window and flow_step % self.sample_every == 0
-        if self.every_step_stress and self._closes_in_window(flow_step):
-            self._add_step_stress()
-        if flow_step % self.snapshot_every == 0 or window_sample:
-            self.frames.append(sim.frame())
-            self.frame_stress.append(self._take_interval_stress() if self.every_step_stress and window_sample
-                                     else None)
+            self._deposit()
+        else:
+            self._flow(report)
 
-    def _closes_in_window(self, flow_step):
-        """Whether the sample that ends this step's sampling interval is a frame of the window."""
-        closing = -(-flow_step // self.sample_every) * self.sample_every
-        return self.flow_steps - self.window_steps < closing <= self.flow_steps
-
-    def _add_step_stress(self):
-        """Add this step's contact stress sums to those of the current sampling interval."""
-        sums = contact_stress_sums(self.sim.frame(), self.config.run.slab_width * self.config.particles.diameter)
-        if sums.shape[0] > self._stress_sum.shape[0]:
-            self._stress_sum = np.vstack([self._stress_sum, np.zeros((sums.shape[0] - self._stress_sum.shape[0], 4))])
-        self._stress_sum[: sums.shape[0]] += sums
-        self._stress_steps += 1
-
-    def _take_interval_stress(self):
-        """The mean contact stress sums per step of the sampling interval just ended; starts the next."""
-        mean = self._stress_sum / self._stress_steps
-        self._stress_sum, self._stress_steps = np.zeros((0, 4)), 0
-        return mean
+    def _deposit(self):
+        """After a step of the deposit: tilt once the bed is at rest (checked every 100 steps from
+        run.settle_duration on), or after MAX_SETTLE_FACTOR times run.settle_duration."""
+        sim = self.sim
+        long_enough = sim.step_count >= self.settle_steps
+        rest = long_enough and sim.step_count % 100 == 0 and at_rest(sim)
+        if rest or sim.step_count >= MAX_SETTLE_FACTOR * self.settle_steps:
+            self.settled_at_rest = bool(rest)
+            self._tilt()
 
     def _tilt(self):
         sim = self.sim
@@ -285,55 +240,28 @@ class ChuteRun:
         sim.set_gravity(tilted_gravity(chute.launch_angle_deg if chute.launched else chute.angle_deg, chute.gravity))
         self.phase = "flow"
         self.tilt_step = sim.step_count
-        self.frames.append(sim.frame())
-        self.frame_stress.append(None)
+        self.recording.start(sim.frame())
 
     def _grid(self):
         d = self.config.particles.diameter
         top = float(np.max(self.sim.positions[:, 1])) + 2 * d
         return SlabGrid(self.config.run.slab_width * d, top)
 
-    def _sample(self, flow_step):
-        sim = self.sim
-        contacts = sim.contacts
-        length = self.config.chute.length * self.config.particles.diameter
-        interval = np.array(self._interval, dtype=np.float64)
-        self._interval = []
-        duration = interval.shape[0] * sim.dt
-        # base tangent is (-1, 0): shear = sum r_t / (T L) is the traction resisting flow along +x
-        normal = float(np.sum(interval[:, 2])) / (duration * length)
-        shear = float(np.sum(interval[:, 3])) / (duration * length)
-        overlap = np.maximum(-contacts.gaps, 0.0)
-        iterations = interval[:, 0]
-        unconverged = int(np.count_nonzero(interval[:, 1] == 0))
-        row = {
-            "time": flow_step * sim.dt,
-            "kinetic_energy": sim.kinetic_energy(),
-            "mean_velocity": float(sim.masses @ sim.velocities[:, 0] / sim.masses.sum()),
-            "base_normal_stress": normal,
-            "base_shear_stress": shear,
-            "iterations_mean": float(iterations.mean()),
-            "iterations_max": float(iterations.max()),
-            "unconverged_steps": float(unconverged),
-            "n_contacts": float(contacts.n_contacts),
-            "mean_overlap": float(overlap.mean()) if overlap.size else 0.0,
-            "max_overlap": float(overlap.max()) if overlap.size else 0.0,
-        }
-        for name, value in row.items():
-            self.series[name].append(value)
+    def _flow(self, report):
+        """After a step of the flow: end the launch on its last step, record the step."""
+        flow_step = self.sim.step_count - self.tilt_step
+        if flow_step == self.launch_steps:  # the launch is over: the chute goes to its angle
+            self.sim.set_gravity(tilted_gravity(self.config.chute.angle_deg, self.config.chute.gravity))
+        self.recording.record(self.sim, report, flow_step)
 
     # ------------------------------------------------------------- results
     def window_frames(self):
         """Frames sampled in the final averaging window."""
-        return _window_frames(self.frames, self.tilt_step * self.sim.dt, self.config)
+        return self.recording.window_frames(self.tilt_step * self.sim.dt)
 
     def window_stress(self):
         """The every-step contact stress sums of the window's frames, or None (see :func:`summarize`)."""
-        return _window_stress(self.frames, self.frame_stress, self.tilt_step * self.sim.dt, self.config)
-
-    def _series_arrays(self):
-        return {name: (np.asarray(values, dtype=np.float64), SERIES_UNITS[name])
-                for name, values in self.series.items()}
+        return self.recording.window_stress(self.tilt_step * self.sim.dt)
 
     def _finish(self):
         window = self.window_frames()
@@ -357,7 +285,7 @@ class ChuteRun:
             provenance["carried_frames_dropped"] = self.frames_dropped
         write_run(self.path, config_toml=self.config.to_toml(), run_id=self.config.run_id(),
                   provenance=provenance, frames=self.frames or [self.sim.frame()],
-                  series=self._series_arrays(), profiles=profiles, wall=wall,
+                  series=self.recording.series_arrays(), profiles=profiles, wall=wall,
                   contact_stress=self.frame_stress if self.frames else None)
 
     # ---------------------------------------------------------- checkpoint
@@ -367,7 +295,7 @@ class ChuteRun:
         save_checkpoint(self.checkpoint_path, self._state())
 
     def _state(self):
-        """The record of a checkpoint or end state: the engine, the run's phase, series and frame count."""
+        """The record of a checkpoint or end state: the engine, the run's phase and its recording."""
         state = {f"sim_{k}": v for k, v in self.sim.checkpoint().items()}
         state.update({
             "phase": self.phase,
@@ -375,14 +303,9 @@ class ChuteRun:
             "bed_height": self.bed_height,
             "settled_at_rest": self.settled_at_rest,
             "wall_seconds": self.wall_seconds,
-            "n_frames": len(self.frames),
-            "interval": np.array(self._interval, dtype=np.float64).reshape(-1, 4),
-            "stress_sum": self._stress_sum,
-            "stress_steps": self._stress_steps,
             "config_toml": self.config.to_toml(),
-            "frames_dropped": self.frames_dropped,
         })
-        state.update({f"series_{k}": np.asarray(v, dtype=np.float64) for k, v in self.series.items()})
+        state.update(self.recording.state())
         return state
 
     def _restore(self, saved):
@@ -396,15 +319,7 @@ class ChuteRun:
         self.bed_height = state["bed_height"]
         self.settled_at_rest = state["settled_at_rest"]
         self.wall_seconds = state["wall_seconds"]
-        self._interval = [(int(it), bool(ok), float(normal), float(shear))
-                          for it, ok, normal, shear in state["interval"]]
-        self.series = {name: list(state[f"series_{name}"]) for name in SERIES_UNITS}
-        run = load_run(self.path) if state["n_frames"] else None
-        self.frames = list(run.frames[: state["n_frames"]]) if run else []
-        self.frame_stress = list(run.contact_stress[: state["n_frames"]]) if run else []
-        if "stress_sum" in state:  # states saved before every-step contact stress have none under way
-            self._stress_sum, self._stress_steps = np.asarray(state["stress_sum"]), int(state["stress_steps"])
-        self.frames_dropped = int(state.get("frames_dropped", 0))  # states saved before carrying have none
+        self.recording.restore(state, self.path)
         self.restored_from = Path(saved)
 
     def _check_extension(self, config, state, saved):
@@ -625,50 +540,6 @@ def results_tables(summary):
     return table, wall
 
 
-def _step_counts(config):
-    """The [run] intervals of ``config`` in time steps."""
-    run, dt = config.run, config.dt()
-    return {"sample_every": max(1, round(run.sampling_interval / dt)),
-            "snapshot_every": max(1, round(run.snapshot_interval / dt)),
-            "flow_steps": round(run.duration / dt), "window_steps": round(run.averaging_window / dt),
-            "settle_steps": round(run.settle_duration / dt),
-            "launch_steps": round(config.chute.launch_duration / dt) if config.chute.launched else 0}
-
-
-def window_indices(frames, tilt_time, config, *, samples_only=True):
-    """Indices of the frames of the final averaging window (those of the samples, or with
-    ``samples_only`` False every frame in it), the flow starting at ``tilt_time`` and ending at
-    ``config.run.duration``."""
-    dt, steps = config.dt(), _step_counts(config)
-    start, end = (steps["flow_steps"] - steps["window_steps"]) * dt, steps["flow_steps"] * dt
-    return [k for k, f in enumerate(frames) if start * (1 + 1e-12) < f.time - tilt_time <= end * (1 + 1e-12)
-            and (not samples_only or round((f.time - tilt_time) / dt) % steps["sample_every"] == 0)]
-
-
-def _window_frames(frames, tilt_time, config, *, samples_only=True):
-    """The frames of the final averaging window (see :func:`window_indices`)."""
-    return [frames[k] for k in window_indices(frames, tilt_time, config, samples_only=samples_only)]
-
-
-def _window_stress(frames, frame_stress, tilt_time, config):
-    """The every-step contact stress sums beside the window's frames, or None when
-    ``config.run.contact_stress`` is not "every_step".
-
-    Raises
-    ------
-    ValueError
-        If a frame of the window has none (its steps were not coarse-grained).
-    """
-    if config.run.contact_stress != "every_step":
-        return None
-    window = window_indices(frames, tilt_time, config)
-    missing = [frames[k].time - tilt_time for k in window if frame_stress[k] is None]
-    if missing:
-        raise ValueError(f"run.contact_stress = 'every_step': {len(missing)} frames of the window (from "
-                         f"{min(missing):.6g} s) have no every-step contact stress")
-    return [frame_stress[k] for k in window]
-
-
 def summarize_run_file(config, path):
     """The summary of a complete run file of ``config``, derived again by the current analysis.
 
@@ -730,10 +601,10 @@ def _summarize_loaded(config, run, series, *, samples_only=True):
     provenance = run.provenance
     cost = {key: provenance[key] for key in ("steps", "unconverged_steps", "iterations_mean")}
     tilt_time = run.frames[0].time
-    window = _window_frames(run.frames, tilt_time, config, samples_only=samples_only)
+    window = window_frames(run.frames, tilt_time, config, samples_only=samples_only)
     return summarize(config, series, window, provenance["bed_height_m"],
                      bool(provenance["settled_at_rest"]), provenance["wall_time_s"], cost,
-                     contact_sums=_window_stress(run.frames, run.contact_stress, tilt_time, config)
+                     contact_sums=window_stress(run.frames, run.contact_stress, tilt_time, config)
                      if samples_only else None)
 
 
@@ -751,7 +622,7 @@ def _summarize_again(config, run):
 
 def _sample_steps(run, config):
     """The flow steps of a run file's frames that are samples (multiples of the sampling interval)."""
-    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    dt, every = config.dt(), step_counts(config)["sample_every"]
     steps = {round((frame.time - run.frames[0].time) / dt) for frame in run.frames}
     return {step for step in steps if step % every == 0}
 
@@ -773,7 +644,7 @@ def window_covered(run, config, window, end):
     -------
     bool
     """
-    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    dt, every = config.dt(), step_counts(config)["sample_every"]
     low, high = round((end - window) / dt), round(end / dt)
     if low < 0 or high > round(config.run.duration / dt):
         return False
@@ -783,7 +654,7 @@ def window_covered(run, config, window, end):
 
 def _sampled_spans(run, config):
     """The flow-time intervals [s] of two or more consecutive sample frames, as text for a message."""
-    dt, every = config.dt(), _step_counts(config)["sample_every"]
+    dt, every = config.dt(), step_counts(config)["sample_every"]
     samples = sorted(_sample_steps(run, config))
     spans, first = [], samples[0]
     for before, step in zip(samples, samples[1:] + [None]):

@@ -8,10 +8,11 @@ from _interrupt import die_when
 from _run_equality import assert_same_results
 
 from granular_slip.carry import pack, unpack
-from granular_slip.chute_run import ChuteRun, checkpoint_path, window_indices
+from granular_slip.chute_run import ChuteRun, checkpoint_path
 from granular_slip.cli import main
 from granular_slip.config import load_config
 from granular_slip.io.runfile import load_run
+from granular_slip.run_recording import window_indices
 
 #: 4 x 8 d_p (about 32 bodies), a snapshot every 0.01 s of a 0.05 s flow averaged over its last
 #: 0.02 s: the snapshots at 0.01-0.03 s are neither the tilt nor in the window. A prime checkpoint
