@@ -413,7 +413,7 @@ def build_parser():
     carry = commands.add_parser("carry", help="pack unfinished runs small enough to commit, or unpack them")
     carry.add_argument("action", choices=("pack", "unpack"),
                        help="pack: data/runs/PRESET -> data/carry/PRESET; unpack: back, where no run is under way")
-    carry.add_argument("preset", choices=("paper", "quick", "quick-replicas"))
+    carry.add_argument("preset", choices=tuple(PRESETS))
     carry.add_argument("--data", default="data", metavar="DIR")
     carry.set_defaults(handler=_carry)
 

@@ -293,8 +293,11 @@ def transient_table(data_dir, *, studies=STUDIES):
                 continue
             if complete_run(path, config) is None:
                 continue
-            table += [{"preset": preset, "name": name, **row}
-                      for row in transient_readings(config, path, conventions)]
+            try:
+                readings = transient_readings(config, path, conventions)
+            except ValueError:      # a copy packed without its snapshots has no transient to read
+                continue
+            table += [{"preset": preset, "name": name, **row} for row in readings]
     return table
 
 
