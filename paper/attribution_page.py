@@ -1,7 +1,7 @@
 """The generated part of the report page "What moves the slip law" (paper/attribution.md).
 
 Reads data/processed/attribution/ (``granular-slip attribution``): analysis.csv, simulation.csv,
-decision.json, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
+decision.json, grains.csv, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
 """
 import csv
 import json
@@ -91,7 +91,7 @@ def analysis_markdown(analysis, chosen):
 def simulation_markdown(simulation, chosen):
     """Each simulation setting and the paper runs of the same mu_pw, under both readings."""
     if not simulation:
-        return "```{note}\nNo simulation setting of the study has finished runs yet.\n```\n"
+        return "```{note}\nNo simulation setting of the study has finished runs.\n```\n"
     lines = ["| hypothesis | setting | runs | reading | runs fitted | A | B | I_w | v_rolling/v_sliding "
              "| flow-rate excess (max) | score | wall hours |", "|" + "---|" * 12]
     for row in simulation:
@@ -106,7 +106,7 @@ def simulation_markdown(simulation, chosen):
 def transient_markdown(transient):
     """Median over runs of the slip number in each 1 s window after the tilt, by preset and reading."""
     if not transient:
-        return "```{note}\nNo transient readings yet (granular-slip attribution --transient).\n```\n"
+        return "```{note}\nNo transient readings: `granular-slip attribution --transient` reads them from run files.\n```\n"
     ends = sorted({row["window_end"] for row in transient})
     groups = {}
     for row in transient:
@@ -128,6 +128,35 @@ def transient_markdown(transient):
             "every sample in it); the fits use the final 3 s window.\n")
 
 
+def grains_markdown(grains, chosen):
+    """Each candidate elongated grain under the package's and the chosen reading."""
+    if not grains:
+        return ""
+    lines = ["| vertex 0 on the | elliptic factor | runs | reading | runs fitted | A | B | I_w | v_rolling/v_sliding "
+             "| flow-rate excess (max) | score |", "|" + "---|" * 11]
+    for row in grains:
+        reading = "package" if _is_package(row) else "chosen"
+        lines.append(f"| {row['vertex_axis']} axis | {number(row['elliptic_factor'])} | `{row['preset']}` | {reading} | "
+                     f"{int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | {_claims_cells(row)} | "
+                     f"{number(row['score'], 2)} |")
+    return "\n".join(lines) + "\n"
+
+
+def decision_markdown(decision):
+    """The decision rule's steps after the reading: the simulation settings kept, the elongated grain."""
+    lines = []
+    for entry in decision.get("settings", []):
+        lines.append(f"* {entry['setting']}: score {number(entry['score'], 2)} against {number(entry['paper_score'], 2)} "
+                     f"for the paper runs of the same μ_pw, under the chosen reading: "
+                     + ("**kept** (closer to the letter)." if entry["kept"] else "**not kept** (farther from the letter)."))
+    grain = decision.get("grain")
+    if grain:
+        lines.append(f"* The elongated grain of lowest score under the chosen reading: vertex 0 on the "
+                     f"**{grain['vertex_axis']} axis, elliptic factor {number(grain['elliptic_factor'])}** "
+                     f"(score {number(grain['score'], 2)}). " + verdict("elongated", grain))
+    return "\n".join(lines) + "\n" if lines else ""
+
+
 def cell_markdown(cell):
     """The base case's slip number in the paper's 20 d cell and in a 40 d cell, under both readings."""
     if not cell:
@@ -143,13 +172,14 @@ def markdown(directory):
     """The generated Markdown of the page, from ``directory`` (data/processed/attribution)."""
     directory = Path(directory)
     if not (directory / "analysis.csv").exists():
-        return "```{note}\nNo attribution data yet: run `granular-slip attribution`.\n```\n"
+        return "```{note}\nNo attribution data: `granular-slip attribution` writes it.\n```\n"
     analysis = _read(directory / "analysis.csv")
     simulation = _read(directory / "simulation.csv") if (directory / "simulation.csv").stat().st_size else []
     decision = json.loads((directory / "decision.json").read_text())
     chosen = decision["chosen"]
     transient = _read(directory / "transient.csv") if (directory / "transient.csv").exists() else []
     cell = _read(directory / "cell.csv") if (directory / "cell.csv").exists() else []
+    grains = _read(directory / "grains.csv") if (directory / "grains.csv").exists() else []
     floors = decision["floors"]
     parts = [
         "## The readings of the paper campaign\n",
@@ -163,6 +193,11 @@ def markdown(directory):
         "\n" + " ".join(verdict(shape, decision["fits"][shape]) for shape in SHAPES if shape in decision["fits"]) + "\n",
         "\n## The simulation settings\n",
         simulation_markdown(simulation, chosen),
+        "\n## The elongated grain\n",
+        "Under the chosen reading, at 29° and H = 30 d (the μ_pw series of each grain):\n",
+        grains_markdown(grains, chosen),
+        "\n## The decision\n",
+        decision_markdown(decision),
         "\n## The transient after the tilt, and the cell\n",
         transient_markdown(transient),
         "\nThe base case (elongated pentagons, μ_pw 0.8) in the paper campaign's 20 d cell at tolerance 1e-3 "

@@ -301,6 +301,38 @@ def transient_table(data_dir, *, studies=STUDIES):
     return table
 
 
+def settings_kept(simulation, chosen):
+    """The decision rule on the simulation settings of the regular pentagons: each is kept if, under
+    the chosen reading, it scores lower than the paper runs of the same mu_pw.
+
+    Returns
+    -------
+    list of dict
+        ``setting``, ``score`` (the setting's), ``paper_score``, ``kept``; settings of elongated grains
+        are the grain choice's (:func:`best_grain`), not listed.
+    """
+    out = []
+    for setting in dict.fromkeys(row["setting"] for row in simulation if row["shape"] == "regular"):
+        scores = {row["runs"]: row["score"] for row in simulation
+                  if row["setting"] == setting and convention_of(row) == chosen}
+        if "setting" in scores and "paper" in scores:
+            out.append({"setting": setting, "score": scores["setting"], "paper_score": scores["paper"],
+                        "kept": bool(scores["setting"] < scores["paper"])})
+    return out
+
+
+def best_grain(grains, chosen):
+    """The decision rule's elongated grain: the lowest score under the chosen reading (None without one).
+
+    Returns
+    -------
+    dict or None
+        The :func:`grain_table` row.
+    """
+    scored = [row for row in grains if convention_of(row) == chosen and math.isfinite(row["score"])]
+    return min(scored, key=lambda row: row["score"]) if scored else None
+
+
 def write_table(path, table):
     """Write a list of dicts as CSV (columns in first-seen order, floats to the last digit)."""
     columns = list(dict.fromkeys(key for row in table for key in row))
@@ -322,7 +354,8 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     Returns
     -------
     dict
-        The decision: the chosen reading and its fits of the paper campaign's two shapes.
+        The decision: the chosen reading and its fits of the paper campaign's two shapes, the
+        simulation settings kept (:func:`settings_kept`) and the elongated grain (:func:`best_grain`).
     """
     processed_dir, out_dir = Path(processed_dir), Path(out_dir)
     floors = scatter_floors(processed_dir / "quick" / "replicas.json")
@@ -332,15 +365,17 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     write_table(out_dir / "analysis.csv", analysis)
     write_table(out_dir / "simulation.csv", simulation)
     write_table(out_dir / "cell.csv", cell_table(processed_dir, (PACKAGE_CONVENTION, chosen)))
-    write_table(out_dir / "grains.csv", grain_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen),
-                                                    n_bootstrap=n_bootstrap))
+    grains = grain_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
+    write_table(out_dir / "grains.csv", grains)
     fits = {row["shape"]: row for row in analysis if convention_of(row) == chosen}
     decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
                            "strain_rate": chosen.strain_rate, "wall_friction": chosen.wall_friction,
                            "label": chosen.label},
                 "inertial_number_limit": LETTER_MAX_INERTIAL_NUMBER * INERTIAL_NUMBER_MARGIN,
                 "floors": {shape: {"A_relative": a, "B": b} for shape, (a, b) in floors.items()},
-                "fits": fits}
+                "fits": fits,
+                "settings": settings_kept(simulation, chosen),
+                "grain": best_grain(grains, chosen)}
     with atomic_write(out_dir / "decision.json") as temporary:
         Path(temporary).write_text(json.dumps(decision, indent=1, sort_keys=True, default=float) + "\n")
     return decision
