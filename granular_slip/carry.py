@@ -1,16 +1,14 @@
-"""Carry unfinished runs to another clone of the repository in a few megabytes, and back.
+"""Move a campaign preset's unfinished runs between clones or machines through git.
 
-A run resumes from its checkpoint and its run file (:mod:`granular_slip.chute_run`). The run file
-holds every snapshot so far: at the paper campaign's 0.1 s between snapshots and ~0.7 MB per
-snapshot of 2000 grains, tens of megabytes after a few seconds of flow, too much to commit, and a
-clone that holds only what is committed lacks the run. A run's results read two kinds of
-frames only: the first (the tilt, where the flow's time starts) and those of its averaging window.
-
-:func:`pack` copies each unfinished run of a directory (each one with a checkpoint) with only
-these frames, and its checkpoint counting them; :func:`unpack` puts the copies back where no run
-is under way. Resumed from a packed copy, a run continues bit for bit: it ends with the same
-series, profiles and wall values as if it had never been packed, and its run file lacks the
-snapshots dropped (their number is kept as ``carried_frames_dropped`` in its provenance)::
+Run files are not committed: a clone holds only what is, and an unfinished run resumes from its
+run file and its checkpoint (:mod:`granular_slip.chute_run`), tens of megabytes after a few
+seconds of flow. :func:`pack` writes a slim copy (:mod:`granular_slip.slim`) of each unfinished
+run of a directory, small enough to commit: its checkpoint and the frames its results read (the
+tilt and the averaging windows), no snapshot of the flow between. :func:`unpack` puts the copies
+back where no run is under way. Resumed from a packed copy, a run continues bit for bit: it ends
+with the same series, profiles and wall values as if it had never been packed, and its run file
+lacks the snapshots left out (their number is kept as ``carried_frames_dropped`` in its
+provenance)::
 
     granular-slip carry pack paper      # data/runs/paper/ -> data/carry/paper/ (commit these)
     granular-slip carry unpack paper    # data/carry/paper/ -> data/runs/paper/, then resume
@@ -20,18 +18,17 @@ from pathlib import Path
 
 from granular_slip.campaign import exclusive
 from granular_slip.chute_run import checkpoint_path, end_state_path
-from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
-from granular_slip.io.runfile import RunFileError, load_run, read_run_header, write_run
-from granular_slip.run_recording import window_indices
+from granular_slip.io.runfile import RunFileError, read_run_header
+from granular_slip.slim import slim_copy
 
 SUFFIX = ".h5.checkpoint"
 
 
 def pack(run_dir, carry_dir):
-    """Copy every unfinished run of ``run_dir`` into ``carry_dir``, keeping only the frames its
-    results read.
+    """Write a slim copy (:func:`granular_slip.slim.slim_copy`) of every unfinished run of
+    ``run_dir`` into ``carry_dir``.
 
     Parameters
     ----------
@@ -44,7 +41,7 @@ def pack(run_dir, carry_dir):
     Returns
     -------
     dict of str to (int, int)
-        For each run packed, the frames kept and dropped.
+        For each run packed, the frames kept and the snapshots its copy lacks.
     """
     run_dir, carry_dir = Path(run_dir), Path(carry_dir)
     packed = {}
@@ -55,33 +52,23 @@ def pack(run_dir, carry_dir):
         name = stale.name[: -len(SUFFIX)]
         finished = end_state_path(run_dir / f"{name}.h5").exists() or _complete(run_dir / f"{name}.h5")
         if name not in packed and finished:
-            stale.unlink()
-            (carry_dir / f"{name}.h5").unlink(missing_ok=True)
+            for path in _files(carry_dir / f"{name}.h5"):
+                path.unlink(missing_ok=True)
     return packed
 
 
 def _pack_one(saved, run_path, carry_dir):
     """Pack the run at ``run_path`` from its checkpoint ``saved``; returns (kept, dropped)."""
-    state = load_checkpoint(saved)  # before the run file, which a later checkpoint only lengthens
-    n_frames = int(state["n_frames"])
     carry_dir.mkdir(parents=True, exist_ok=True)
     target = carry_dir / run_path.name
-    if n_frames == 0:  # still depositing: the checkpoint is the whole run
-        target.unlink(missing_ok=True)
+    state = load_checkpoint(saved)
+    if state["n_frames"] == 0:  # still depositing: the checkpoint is the whole run
+        for path in _files(target):
+            path.unlink(missing_ok=True)
         save_checkpoint(checkpoint_path(target), state)
         return 0, 0
-    run = load_run(run_path)
-    frames, stress = run.frames[:n_frames], run.contact_stress[:n_frames]
-    config = RunConfig.from_toml(state["config_toml"])
-    kept = sorted({0, *window_indices(frames, frames[0].time, config)})
-    dropped = n_frames - len(kept) + int(state.get("frames_dropped", 0))
-    write_run(target, config_toml=run.config_toml, run_id=run.run_id,
-              provenance={**run.provenance, "carried_frames_dropped": dropped},
-              frames=[frames[k] for k in kept],
-              series={name: (state[f"series_{name}"], run.units[f"series/{name}"]) for name in run.series},
-              contact_stress=[stress[k] for k in kept])
-    save_checkpoint(checkpoint_path(target), {**state, "n_frames": len(kept), "frames_dropped": dropped})
-    return len(kept), dropped
+    copy = slim_copy(run_path, target, force=True)
+    return copy.frames_kept, copy.frames_dropped
 
 
 def unpack(carry_dir, run_dir):
@@ -111,11 +98,16 @@ def unpack(carry_dir, run_dir):
             elif checkpoint_path(run_path).exists() or end_state_path(run_path).exists() or _complete(run_path):
                 outcome[name] = "left out: this data directory has its own state of it"
             else:
-                if (carry_dir / f"{name}.h5").exists():
-                    _copy(carry_dir / f"{name}.h5", run_path)
-                _copy(saved, checkpoint_path(run_path))  # last: a checkpoint without its run file never appears
+                for packed, path in zip(_files(carry_dir / f"{name}.h5"), _files(run_path)):
+                    if packed.exists():  # the checkpoint last: without its run file it never appears
+                        _copy(packed, path)
                 outcome[name] = "unpacked"
     return outcome
+
+
+def _files(run_path):
+    """A run file, its end state and its checkpoint."""
+    return [run_path, end_state_path(run_path), checkpoint_path(run_path)]
 
 
 def _complete(run_path):

@@ -1,10 +1,11 @@
-"""The command line: ``granular-slip run | summary | windows | vtk | profiles | campaign | carry | fit | replicas | hstop``.
+"""The command line: ``granular-slip run | summary | windows | slim | vtk | profiles | campaign | carry | fit | replicas | hstop``.
 
 ::
 
     granular-slip run CONFIG.toml -o RUN.h5 [--preset fast|default|accurate] [--resume] [--progress | --no-progress]
     granular-slip summary RUN.h5 [--json]
     granular-slip windows RUN.h5 [--window SECONDS] [--every SECONDS] [-o WINDOWS.csv]
+    granular-slip slim RUN.h5 -o SMALL.h5 [--force]
     granular-slip vtk RUN.h5 -o DIR [--png]
     granular-slip profiles RUN.h5 -o FIGURE.png
     granular-slip campaign {paper,quick,quick-replicas} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
@@ -198,6 +199,21 @@ def _windows(args):
                        for column in WINDOW_COLUMNS))
 
 
+def _slim(args):
+    from granular_slip.slim import slim_copy
+
+    source = Path(args.run)
+    try:
+        copy = slim_copy(source, _output_file(args.output), force=args.force)
+    except FileExistsError as exc:
+        raise CommandError(f"{exc.filename}: exists; --force replaces it", 2) from None
+    before, after = source.stat().st_size, copy.path.stat().st_size
+    print(f"wrote {copy.path}: {copy.frames_kept} of {copy.frames_kept + copy.frames_left_out} frames, "
+          f"{after / 1e6:.3g} MB of {before / 1e6:.3g} MB ({1 - after / before:.0%} smaller)")
+    for path in copy.states:
+        print(f"wrote {path}")
+
+
 def _vtk(args):
     run = load_run(args.run)
     for path in export_run(run, args.output, png=args.png):
@@ -359,6 +375,18 @@ def build_parser():
     windows.add_argument("-o", "--output", metavar="WINDOWS.csv", help="also write the table as CSV (atomically)")
     windows.set_defaults(handler=_windows)
 
+    slim = commands.add_parser(
+        "slim", help="copy a run file with only the frames its results read, resumable: to share or archive long runs",
+        description="Copy a run file with only the frames its results read (the tilt and the averaging windows), "
+                    "its checkpoint or end state beside it: the copy resumes and lengthens bit for bit, and "
+                    "summary and windows print what they print of the original. For sharing or archiving long "
+                    "runs; vtk and the transient read fewer snapshots from it.")
+    slim.add_argument("run", metavar="RUN.h5")
+    slim.add_argument("-o", "--output", required=True, metavar="SMALL.h5",
+                      help="the slim run file (with SMALL.h5.checkpoint or SMALL.h5.end_state when RUN.h5 has one)")
+    slim.add_argument("--force", action="store_true", help="replace SMALL.h5 and its checkpoint or end state")
+    slim.set_defaults(handler=_slim)
+
     vtk = commands.add_parser("vtk", help="export the snapshots as VTK (.vtu + .pvd) for ParaView")
     vtk.add_argument("run", metavar="RUN.h5")
     vtk.add_argument("-o", "--output", required=True, metavar="DIR", help="directory, created if missing")
@@ -410,9 +438,13 @@ def build_parser():
                                   "DIR/runs/ (transient.csv)")
     attribution.set_defaults(handler=_attribution)
 
-    carry = commands.add_parser("carry", help="pack unfinished runs small enough to commit, or unpack them")
+    carry = commands.add_parser(
+        "carry", help="move a preset's unfinished runs between clones or machines through git",
+        description="Move a preset's unfinished runs between clones or machines through git: pack writes slim "
+                    "copies of them (see slim) small enough to commit, unpack puts them back to resume.")
     carry.add_argument("action", choices=("pack", "unpack"),
-                       help="pack: data/runs/PRESET -> data/carry/PRESET; unpack: back, where no run is under way")
+                       help="pack: slim copies of data/runs/PRESET's unfinished runs into data/carry/PRESET; "
+                            "unpack: back into data/runs/PRESET, where no run is under way")
     carry.add_argument("preset", choices=tuple(PRESETS))
     carry.add_argument("--data", default="data", metavar="DIR")
     carry.set_defaults(handler=_carry)
