@@ -60,9 +60,9 @@ ROWS = (
 class Source:
     """One engine's run as the package's objects: config, frames (the first at the tilt), series, cost."""
 
-    def __init__(self, label, config, frames, series, bed_height, cost, n_steps):
+    def __init__(self, label, config, frames, series, bed_height, cost, n_steps, settings):
         self.label, self.config, self.frames, self.series = label, config, frames, series
-        self.bed_height, self.cost, self.n_steps = bed_height, cost, n_steps
+        self.bed_height, self.cost, self.n_steps, self.settings = bed_height, cost, n_steps, settings
 
     @property
     def duration(self):
@@ -87,7 +87,9 @@ def package_source(label, path):
                 "ms_per_step": per_step_ms}
 
     return Source(label, config, list(run.frames), series, provenance["bed_height_m"], cost,
-                  round(config.run.duration / config.dt()))
+                  round(config.run.duration / config.dt()),
+                  {"engine": "granular_slip", "dt": config.dt(), **config.to_dict()["solver"],
+                   "run_id": run.run_id, "steps": provenance["steps"], "wall_time_s": provenance["wall_time_s"]})
 
 
 def lmgc90_source(label, path):
@@ -122,7 +124,10 @@ def lmgc90_source(label, path):
                 "unconverged_steps": int(np.count_nonzero(converged[inside] == 0)),
                 "ms_per_step": 1e3 * float(np.mean(seconds[inside]))}
 
-    return Source(label, config, frames, series, float(data["bed_height"]), cost, int(sweeps.shape[0]))
+    return Source(label, config, frames, series, float(data["bed_height"]), cost, int(sweeps.shape[0]),
+                  {"engine": "LMGC90", **settings, "setup_check": json.loads(str(data["check"])),
+                   "deposit_run_id": str(data["run_id"]), "steps": int(sweeps.shape[0]),
+                   "wall_time_s": float(np.sum(seconds))})
 
 
 def base_grain_omega(frames):
@@ -206,6 +211,15 @@ def table(labels, results):
     return "\n".join(lines)
 
 
+def _finite(value):
+    """``value`` with every NaN float replaced by None (JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sources", nargs="+", help="[LABEL=]RUN.h5 or [LABEL=]LMGC90.npz")
@@ -219,7 +233,8 @@ def main(argv=None):
         sys.exit(f"compare: error: {error}")
     shortest = min(s.duration for s in sources)
     windows = args.window or [(max(0.0, round(shortest - 3.0, 6)), round(shortest, 6))]
-    record = {"sources": {s.label: str(spec.rpartition("=")[2]) for s, spec in zip(sources, args.sources)},
+    record = {"sources": {s.label: {"path": spec.rpartition("=")[2], **s.settings}
+                          for s, spec in zip(sources, args.sources)},
               "windows": {}}
     for start, end in windows:
         late = [s.label for s in sources if s.duration < end - 0.5 * s.config.dt()]
@@ -232,7 +247,7 @@ def main(argv=None):
         record["windows"][f"{start:g}-{end:g} s"] = {s.label: r for s, r in zip(sources, results)}
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(record, indent=1) + "\n")
+        args.json.write_text(json.dumps(_finite(record), indent=1) + "\n")
 
 
 if __name__ == "__main__":
