@@ -101,11 +101,15 @@ def _gravity_variation(base, gravity):
             "run": config.run.times_scaled(math.sqrt(config.chute.gravity / gravity))}
 
 
+#: The letter's mu_pw series.
+PAPER_MU_PW = (0.63, 0.65, 0.67, 0.7, 0.8, 0.9, 1.0, 1.03, 1.05, 1.07, 1.08)
+
+
 def _paper_variations():
-    mu_pw = (0.63, 0.65, 0.67, 0.7, 0.8, 0.9, 1.0, 1.03, 1.05, 1.07, 1.08)
     runs = []
     for shape, factor in (("elongated", 1.5), ("regular", 1.0)):
-        runs += [{"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}} for m in mu_pw]
+        runs += [{"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
+                 for m in PAPER_MU_PW]
     for factor in (1.25, 2.0):
         runs += [{"particles": {"shape": "elongated", "elliptic_factor": factor}, "base": {"friction": m}}
                  for m in (0.7, 0.8, 0.9, 1.0)]
@@ -214,6 +218,19 @@ PRESETS["major-axis-pentagons"] = Preset(
     base=_convention_base({"shape": "elongated", "elliptic_factor": 1.5, "vertex_axis": "major"}),
     variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
                      for f in (1.5, 1.25) for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
+#: The letter's conventions as the decision rule of data/README.md chooses them
+#: (data/processed/attribution/decision.json): LMGC90's example numerics, and for the elongated
+#: grains the elliptic factor 1.25 with vertex 0 on the minor axis; the paper campaign's mu_pw series
+#: of both shapes. Its slip laws are read with the chosen reading (v_slip and gamma_dot of the Bagnold
+#: profile fitted to the bulk, at the wall).
+PRESETS["letter"] = Preset(
+    description="the letter's conventions as the decision rule chooses them: LMGC90's example numerics, "
+                "regular pentagons and elongated ones of elliptic factor 1.25, the paper's mu_pw series",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0}, LMGC90_EXAMPLE_SOLVER),
+    variations=tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
+                     for shape, factor in (("regular", 1.0), ("elongated", 1.25)) for m in PAPER_MU_PW),
     max_extensions=1,
 )
 
