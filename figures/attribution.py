@@ -5,7 +5,8 @@ writes figures/out/attribution.png and .pdf. Left: the regular pentagons, right:
 ones. Stars: the letter's (A, B); a filled circle: the package's reading of the paper campaign;
 grey points: every other reading (95 % bootstrap intervals), the decision rule's choice ringed;
 squares: the simulation settings under the package's reading (open) and the chosen one (filled),
-each beside the paper runs of the same mu_pw (crosses). A is on a log axis. A reading with a
+each beside the paper runs of the same mu_pw (crosses); diamonds: the ``letter`` preset (the
+conventions the rule chooses) under the two readings. A is on a log axis. A reading with a
 positive slip number in fewer than half of the runs is not drawn.
 """
 import csv
@@ -55,7 +56,7 @@ def _point(axes, row, **style):
 
 
 def main():
-    analysis, simulation = _rows("analysis.csv"), _rows("simulation.csv")
+    analysis, simulation, letter = _rows("analysis.csv"), _rows("simulation.csv"), _rows("letter.csv")
     if not analysis:
         print(f"{ATTRIBUTION / 'analysis.csv'} is missing: run granular-slip attribution first", file=sys.stderr)
         return 1
@@ -83,6 +84,11 @@ def main():
                 else:
                     _point(axes, row, fmt="s", color=colour, mfc="none" if package else colour, ms=5, zorder=3,
                            label=f"{row['hypothesis']}: {setting}" if package else None)
+        for row in letter:
+            if row["shape"] == shape:
+                package = _is_package(row)
+                _point(axes, row, fmt="D", color="C3", mfc="none" if package else "C3", ms=6, zorder=4,
+                       label=f"preset letter ({'package' if package else 'chosen'} reading)")
         A, B = LETTER_SLIP_LAWS[shape]
         axes.plot([A], [B], "*", color="C3", ms=12, zorder=5, label=f"letter (A = {A:g}, B = {B:g})")
         axes.set_xscale("log")

@@ -1,7 +1,7 @@
 """The generated part of the report page "What moves the slip law" (paper/attribution.md).
 
 Reads data/processed/attribution/ (``granular-slip attribution``): analysis.csv, simulation.csv,
-decision.json, grains.csv, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
+decision.json, grains.csv, letter.csv, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
 """
 import csv
 import json
@@ -157,6 +157,21 @@ def decision_markdown(decision):
     return "\n".join(lines) + "\n" if lines else ""
 
 
+def letter_markdown(letter, decision):
+    """The ``letter`` preset's slip laws, by grain and reading, and the verdict under the chosen one."""
+    if not letter:
+        return "```{note}\nThe `letter` preset has no finished run: `granular-slip campaign letter`.\n```\n"
+    lines = ["| grains | reading | runs fitted | A | B | I_w | v_rolling/v_sliding | flow-rate excess (max) | score "
+             "| wall hours |", "|" + "---|" * 10]
+    for row in letter:
+        grain = "regular" if row["shape"] == "regular" else f"elongated, ef {number(row['elliptic_factor'])}"
+        reading = "package" if _is_package(row) else "chosen"
+        lines.append(f"| {grain} | {reading} | {int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | "
+                     f"{_claims_cells(row)} | {number(row['score'], 2)} | {number(row['wall_hours'], 2)} |")
+    verdicts = " ".join(verdict(shape, row) for shape, row in sorted(decision.get("letter", {}).items()))
+    return "\n".join(lines) + "\n\nUnder the chosen reading: " + verdicts + "\n"
+
+
 def cell_markdown(cell):
     """The base case's slip number in the paper's 20 d cell and in a 40 d cell, under both readings."""
     if not cell:
@@ -180,6 +195,8 @@ def markdown(directory):
     transient = _read(directory / "transient.csv") if (directory / "transient.csv").exists() else []
     cell = _read(directory / "cell.csv") if (directory / "cell.csv").exists() else []
     grains = _read(directory / "grains.csv") if (directory / "grains.csv").exists() else []
+    letter_path = directory / "letter.csv"
+    letter = _read(letter_path) if letter_path.exists() and letter_path.stat().st_size else []
     floors = decision["floors"]
     parts = [
         "## The readings of the paper campaign\n",
@@ -198,6 +215,8 @@ def markdown(directory):
         grains_markdown(grains, chosen),
         "\n## The decision\n",
         decision_markdown(decision),
+        "\n## The `letter` preset\n",
+        letter_markdown(letter, decision),
         "\n## The transient after the tilt, and the cell\n",
         transient_markdown(transient),
         "\nThe base case (elongated pentagons, μ_pw 0.8) in the paper campaign's 20 d cell at tolerance 1e-3 "

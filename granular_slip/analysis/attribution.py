@@ -8,6 +8,7 @@ Tables from committed processed data (``data/processed/<preset>/runs.csv`` and
 * :func:`simulation_table`: the simulation settings (:data:`STUDIES`), each against the paper runs of
   the same grains and mu_pw, under the package's reading and the chosen one;
 * :func:`grain_table`: the candidate elongated grains (vertex axis, elliptic factor) at 29 deg, H = 30 d;
+* :func:`letter_table`: the ``letter`` preset, the conventions the rule chooses, under each reading;
 * :func:`cell_table`: the base case in the paper's 20 d cell and in a 40 d one;
 * :func:`transient_table` (from run files, not committed data): the windows after the tilt.
 
@@ -238,6 +239,35 @@ def grain_table(processed_dir, floors, conventions, *, grains=GRAINS, n_bootstra
     return table
 
 
+#: The preset of the chosen conventions, and its grains (shape, elliptic factor).
+LETTER_PRESET = "letter"
+LETTER_GRAINS = (("regular", 1.0), ("elongated", 1.25))
+
+
+def letter_table(processed_dir, floors, conventions, *, n_bootstrap=2000):
+    """The slip laws of the ``letter`` preset's runs, by grain, under each reading (empty without runs).
+
+    Returns
+    -------
+    list of dict
+        Per (grain, convention): ``wall_hours`` and the columns of :func:`_record`.
+    """
+    csv_path = Path(processed_dir) / LETTER_PRESET / "runs.csv"
+    if not csv_path.exists():
+        return []
+    table = []
+    for shape, factor in LETTER_GRAINS:
+        rows = partition_runs(read_rows(csv_path), shape=shape, elliptic_factor=factor)[0]
+        if not rows:
+            continue
+        profiles = _profiles(Path(processed_dir) / LETTER_PRESET, rows)
+        for convention in conventions:
+            fit = fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap)
+            table.append(_record(fit, shape, floors, elliptic_factor=factor,
+                                 wall_hours=sum(row["wall_seconds"] for row in rows) / 3600))
+    return table
+
+
 #: The base case in a 40 d cell at tolerance 1e-4, against the paper's 20 d cell at 1e-3.
 CELL_PROBE = "probes/base_L40_tol1e-4"
 
@@ -348,14 +378,15 @@ def write_table(path, table):
 
 
 def build(processed_dir, out_dir, *, n_bootstrap=2000):
-    """Write ``analysis.csv``, ``simulation.csv``, ``grains.csv``, ``cell.csv`` and ``decision.json`` into
-    ``out_dir``.
+    """Write ``analysis.csv``, ``simulation.csv``, ``grains.csv``, ``letter.csv``, ``cell.csv`` and
+    ``decision.json`` into ``out_dir``.
 
     Returns
     -------
     dict
         The decision: the chosen reading and its fits of the paper campaign's two shapes, the
-        simulation settings kept (:func:`settings_kept`) and the elongated grain (:func:`best_grain`).
+        simulation settings kept (:func:`settings_kept`), the elongated grain (:func:`best_grain`) and
+        the ``letter`` preset's fits under the chosen reading, by shape.
     """
     processed_dir, out_dir = Path(processed_dir), Path(out_dir)
     floors = scatter_floors(processed_dir / "quick" / "replicas.json")
@@ -367,6 +398,8 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     write_table(out_dir / "cell.csv", cell_table(processed_dir, (PACKAGE_CONVENTION, chosen)))
     grains = grain_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
     write_table(out_dir / "grains.csv", grains)
+    letter = letter_table(processed_dir, floors, (PACKAGE_CONVENTION, chosen), n_bootstrap=n_bootstrap)
+    write_table(out_dir / "letter.csv", letter)
     fits = {row["shape"]: row for row in analysis if convention_of(row) == chosen}
     decision = {"chosen": {"shear_rate": chosen.shear_rate, "slip_velocity": chosen.slip_velocity,
                            "strain_rate": chosen.strain_rate, "wall_friction": chosen.wall_friction,
@@ -375,7 +408,8 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
                 "floors": {shape: {"A_relative": a, "B": b} for shape, (a, b) in floors.items()},
                 "fits": fits,
                 "settings": settings_kept(simulation, chosen),
-                "grain": best_grain(grains, chosen)}
+                "grain": best_grain(grains, chosen),
+                "letter": {row["shape"]: row for row in letter if convention_of(row) == chosen}}
     with atomic_write(out_dir / "decision.json") as temporary:
         Path(temporary).write_text(json.dumps(decision, indent=1, sort_keys=True, default=float) + "\n")
     return decision

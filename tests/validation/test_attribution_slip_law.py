@@ -90,3 +90,16 @@ def test_chosen_reading_against_the_letter(decision, shape, factor):
         letter_A, letter_B = LETTER_SLIP_LAWS[shape]
         inside = fit.A_ci[0] <= letter_A <= fit.A_ci[1] and fit.B_ci[0] <= letter_B <= fit.B_ci[1]
         assert not inside, f"{shape}: the letter's A, B lie inside our intervals: under-resolved, not a miss"
+
+
+@pytest.mark.parametrize("shape", ["regular", "elongated"])
+def test_letter_preset_against_the_letter(decision, shape):
+    # the preset of the chosen conventions: reproduced within the tolerance, or a measured miss
+    entry = decision.get("letter", {}).get(shape)
+    if entry is None or not math.isfinite(entry["A"]):
+        pytest.skip(f"{shape}: the letter preset has fewer than 3 steady runs of this shape")
+    assert entry["A_low"] <= entry["A"] <= entry["A_high"] and entry["B_low"] <= entry["B"] <= entry["B_high"]
+    if not letter_agreement(shape, entry["A"], entry["B"])["reproduced"]:
+        letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+        inside = entry["A_low"] <= letter_A <= entry["A_high"] and entry["B_low"] <= letter_B <= entry["B_high"]
+        assert not inside, f"{shape}: the letter's A, B lie inside the preset's intervals: under-resolved, not a miss"
