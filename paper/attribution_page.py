@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 
 from formatting import NOT_AVAILABLE, interval, number, percent
-from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, fit_slip_law
 
 #: Readings listed per shape besides the package's and the chosen one: the best by score.
 BEST_READINGS = 6
@@ -104,28 +104,30 @@ def simulation_markdown(simulation, chosen):
 
 
 def transient_markdown(transient):
-    """Median over runs of the slip number in each 1 s window after the tilt, by preset and reading."""
+    """A and B of each 1 s window after the tilt, by preset and reading (runs of one grain per preset)."""
     if not transient:
         return "```{note}\nNo transient readings: `granular-slip attribution --transient` reads them from run files.\n```\n"
-    ends = sorted({row["window_end"] for row in transient})
     groups = {}
     for row in transient:
         key = (row["preset"], _reading(row))
-        groups.setdefault(key, {}).setdefault(row["window_end"], []).append(row["slip_number"])
-    header = "| preset | v_slip / γ̇ | runs | " + " | ".join(f"{number(end - 1)}–{number(end)} s" for end in ends) + " |"
-    lines = [header, "|" + "---|" * (3 + len(ends))]
+        groups.setdefault(key, {}).setdefault(row["window_end"], []).append(row)
+    ends = sorted({row["window_end"] for row in transient})
+    header = "| preset | v_slip / γ̇ | " + " | ".join(f"{number(end - 1)}–{number(end)} s" for end in ends) + " |"
+    lines = [header, "|" + "---|" * (2 + len(ends))]
     for (preset, reading), by_end in sorted(groups.items()):
-        runs = max(len(values) for values in by_end.values())
         cells = []
         for end in ends:
-            values = sorted(v for v in by_end.get(end, []) if math.isfinite(v))
-            cells.append(number(values[len(values) // 2] if len(values) % 2 else
-                                0.5 * (values[len(values) // 2 - 1] + values[len(values) // 2]), 3)
-                         if values else NOT_AVAILABLE)
-        lines.append(f"| {preset} | {reading} | {runs} | " + " | ".join(cells) + " |")
-    return ("\n".join(lines) + "\n\nEach cell is the median over the preset's runs of the slip number averaged "
-            "over that 1 s window (from the snapshots, every 0.1 s, before the final averaging window, and from "
-            "every sample in it); the fits use the final 3 s window.\n")
+            points = [(row["ratio"], row["slip_number"]) for row in by_end.get(end, [])
+                      if math.isfinite(row["slip_number"]) and 0 < row["ratio"] < 1]
+            if len(points) >= 3:
+                fit = fit_slip_law(*zip(*points), n_bootstrap=0)
+                cells.append(f"{number(fit.A, 2)}, {number(fit.B, 2)} ({len(points)})")
+            else:
+                cells.append(f"{len(points)} run{'s' if len(points) != 1 else ''}")
+        lines.append(f"| `{preset}` | {reading} | " + " | ".join(cells) + " |")
+    return ("\n".join(lines) + "\n\nEach cell: A, B of the law fitted to the preset's runs over that 1 s window "
+            "(their number in brackets; fewer than 3: no fit), from the snapshots (every 0.1 s) before the "
+            "final averaging window and every sample in it; the fits above use the final 3 s window.\n")
 
 
 def grains_markdown(grains, chosen):
