@@ -174,6 +174,27 @@ def letter_markdown(letter, decision):
     return "\n".join(lines) + "\n\nUnder the chosen reading: " + verdicts + "\n"
 
 
+#: The cross-check of the LMGC90-example numerics in LMGC90 itself (bench/lmgc90/).
+LMGC90_CHECK = Path(__file__).resolve().parents[1] / "bench" / "lmgc90" / "results" / "h4_regular_mupw0.63.json"
+
+
+def lmgc90_markdown(path=LMGC90_CHECK):
+    """Both engines from one deposit under LMGC90's example numerics (regular pentagons, mu_pw 0.63)."""
+    if not Path(path).exists():
+        return ""
+    windows = json.loads(Path(path).read_text())["windows"]
+    lines = ["| window | engine | mean v_x [m/s] | v_slip [m/s] | γ̇_w [1/s] | μ_w | slip number (package) "
+             "| slip number (chosen) | sweeps per step |", "|" + "---|" * 9]
+    for window, engines in windows.items():
+        for engine in ("granular_slip", "LMGC90"):
+            row = engines[engine]
+            lines.append(f"| {window} | {engine} | {number(row['mean_velocity'])} | {number(row['v_slip'])} | "
+                         f"{number(row['gamma_dot_wall'])} | {number(row['mu_w'])} | {number(row['slip_number'])} | "
+                         f"{number(row['slip_number_bagnold'])} | {number(row['sweeps_per_step'])} |")
+    return ("\nThe same deposit (regular pentagons, μ_pw 0.63) run in LMGC90 under the same numerics "
+            "(`bench/lmgc90/`, one realisation each, neither flow steady by 6 s):\n\n" + "\n".join(lines) + "\n")
+
+
 def cell_markdown(cell):
     """The base case's slip number in the paper's 20 d cell and in a 40 d cell, under both readings."""
     if not cell:
@@ -212,6 +233,7 @@ def markdown(directory):
         "\n" + " ".join(verdict(shape, decision["fits"][shape]) for shape in SHAPES if shape in decision["fits"]) + "\n",
         "\n## The simulation settings\n",
         simulation_markdown(simulation, chosen),
+        lmgc90_markdown(),
         "\n## The elongated grain\n",
         "Under the chosen reading, at 29° and H = 30 d (the μ_pw series of each grain):\n",
         grains_markdown(grains, chosen),
