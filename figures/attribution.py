@@ -9,13 +9,13 @@ each beside the paper runs of the same mu_pw (crosses); diamonds: the ``letter``
 conventions the rule chooses) under the two readings. A is on a log axis. A reading with a
 positive slip number in fewer than half of the runs is not drawn.
 """
-import csv
 import json
 import math
 import sys
 
 import common
 import paths
+from granular_slip.analysis.attribution import read_table
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS
 
 STEM = "attribution"
@@ -25,17 +25,7 @@ SETTING_COLOURS = ("C1", "C2", "C4", "C5")
 
 def _rows(name):
     path = ATTRIBUTION / name
-    if not path.exists():
-        return []
-    rows = []
-    for row in csv.DictReader(path.open()):
-        for key, value in row.items():
-            try:
-                row[key] = float(value)
-            except ValueError:
-                row[key] = {"True": True, "False": False}.get(value, value)
-        rows.append(row)
-    return rows
+    return read_table(path) if path.exists() and path.stat().st_size > 1 else []
 
 
 def _is_package(row):

@@ -3,12 +3,12 @@
 Reads data/processed/attribution/ (``granular-slip attribution``): analysis.csv, simulation.csv,
 decision.json, grains.csv, letter.csv, cell.csv and, when present, transient.csv; returns the page's tables and verdicts as Markdown.
 """
-import csv
 import json
 import math
 from pathlib import Path
 
-from formatting import NOT_AVAILABLE, interval, number, percent
+from formatting import interval, number, percent
+from granular_slip.analysis.attribution import read_table
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, fit_slip_law
 
 #: Readings listed per shape besides the package's and the chosen one: the best by score.
@@ -16,16 +16,9 @@ BEST_READINGS = 6
 SHAPES = ("regular", "elongated")
 
 
-def _read(path):
-    rows = []
-    for row in csv.DictReader(Path(path).open()):
-        for key, value in row.items():
-            try:
-                row[key] = float(value)
-            except ValueError:
-                row[key] = {"True": True, "False": False}.get(value, value)
-        rows.append(row)
-    return rows
+def _optional(path):
+    """The rows of a table that may be missing or empty ([] then)."""
+    return read_table(path) if path.exists() and path.stat().st_size > 1 else []
 
 
 def _reading(row):
@@ -46,6 +39,12 @@ def _is_package(row):
 def _fit_cells(row):
     return (f"{number(row['A'])} {interval((row['A_low'], row['A_high']))} | "
             f"{number(row['B'])} {interval((row['B_low'], row['B_high']))}")
+
+
+def _row_cells(row):
+    """runs fitted | A | B | I_w | rolling | flow-rate excess | score."""
+    return (f"{int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | {_claims_cells(row)} | "
+            f"{number(row['score'], 2)}")
 
 
 def _claims_cells(row):
@@ -83,24 +82,36 @@ def analysis_markdown(analysis, chosen):
         for row in sorted(shown, key=lambda row: (not _is_package(row), not _same(row, chosen),
                                                   row["score"] if math.isfinite(row["score"]) else math.inf)):
             tag = " (package)" if _is_package(row) else " (chosen)" if _same(row, chosen) else ""
-            lines.append(f"| {shape} | {_reading(row)}{tag} | {int(row['n_points'])} of {int(row['n_runs'])} "
-                         f"| {_fit_cells(row)} | {_claims_cells(row)} | {number(row['score'], 2)} |")
+            lines.append(f"| {shape} | {_reading(row)}{tag} | {_row_cells(row)} |")
     return "\n".join(lines) + "\n"
 
 
-def simulation_markdown(simulation, chosen):
+#: The columns of :func:`_row_cells`.
+FIT_COLUMNS = ("runs fitted", "A", "B", "I_w", "v_rolling/v_sliding", "flow-rate excess (max)", "score")
+
+
+def _fits_markdown(rows, lead_header, lead, tail_header=(), tail=lambda row: ()):
+    """A table of fits, one row each: ``lead(row)`` cells, the reading, :func:`_row_cells`, ``tail(row)``."""
+    header = [*lead_header, "reading", *FIT_COLUMNS, *tail_header]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        reading = "package" if _is_package(row) else "chosen"
+        lines.append("| " + " | ".join([*lead(row), reading, _row_cells(row), *tail(row)]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _wall_hours(row):
+    return (number(row["wall_hours"], 2),)
+
+
+def simulation_markdown(simulation):
     """Each simulation setting and the paper runs of the same mu_pw, under both readings."""
     if not simulation:
         return "```{note}\nNo simulation setting of the study has finished runs.\n```\n"
-    lines = ["| hypothesis | setting | runs | reading | runs fitted | A | B | I_w | v_rolling/v_sliding "
-             "| flow-rate excess (max) | score | wall hours |", "|" + "---|" * 12]
-    for row in simulation:
-        reading = "package" if _is_package(row) else "chosen"
-        runs = "the setting" if row["runs"] == "setting" else "paper, same μ_pw"
-        lines.append(f"| {row['hypothesis']} | {row['setting']} | {runs} | {reading} | "
-                     f"{int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | {_claims_cells(row)} | "
-                     f"{number(row['score'], 2)} | {number(row['wall_hours'], 2)} |")
-    return "\n".join(lines) + "\n"
+    return _fits_markdown(simulation, ("hypothesis", "setting", "runs"),
+                          lambda row: (row["hypothesis"], row["setting"],
+                                       "the setting" if row["runs"] == "setting" else "paper, same μ_pw"),
+                          ("wall hours",), _wall_hours)
 
 
 def transient_markdown(transient):
@@ -130,18 +141,13 @@ def transient_markdown(transient):
             "final averaging window and every sample in it; the fits above use the final 3 s window.\n")
 
 
-def grains_markdown(grains, chosen):
+def grains_markdown(grains):
     """Each candidate elongated grain under the package's and the chosen reading."""
     if not grains:
         return ""
-    lines = ["| vertex 0 on the | elliptic factor | runs | reading | runs fitted | A | B | I_w | v_rolling/v_sliding "
-             "| flow-rate excess (max) | score |", "|" + "---|" * 11]
-    for row in grains:
-        reading = "package" if _is_package(row) else "chosen"
-        lines.append(f"| {row['vertex_axis']} axis | {number(row['elliptic_factor'])} | `{row['preset']}` | {reading} | "
-                     f"{int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | {_claims_cells(row)} | "
-                     f"{number(row['score'], 2)} |")
-    return "\n".join(lines) + "\n"
+    return _fits_markdown(grains, ("vertex 0 on the", "elliptic factor", "runs"),
+                          lambda row: (f"{row['vertex_axis']} axis", number(row["elliptic_factor"]),
+                                       f"`{row['preset']}`"))
 
 
 def decision_markdown(decision):
@@ -163,15 +169,12 @@ def letter_markdown(letter, decision):
     """The ``letter`` preset's slip laws, by grain and reading, and the verdict under the chosen one."""
     if not letter:
         return "```{note}\nThe `letter` preset has no finished run: `granular-slip campaign letter`.\n```\n"
-    lines = ["| grains | reading | runs fitted | A | B | I_w | v_rolling/v_sliding | flow-rate excess (max) | score "
-             "| wall hours |", "|" + "---|" * 10]
-    for row in letter:
-        grain = "regular" if row["shape"] == "regular" else f"elongated, ef {number(row['elliptic_factor'])}"
-        reading = "package" if _is_package(row) else "chosen"
-        lines.append(f"| {grain} | {reading} | {int(row['n_points'])} of {int(row['n_runs'])} | {_fit_cells(row)} | "
-                     f"{_claims_cells(row)} | {number(row['score'], 2)} | {number(row['wall_hours'], 2)} |")
+    table = _fits_markdown(letter, ("grains",),
+                           lambda row: ("regular" if row["shape"] == "regular"
+                                        else f"elongated, ef {number(row['elliptic_factor'])}",),
+                           ("wall hours",), _wall_hours)
     verdicts = " ".join(verdict(shape, row) for shape, row in sorted(decision.get("letter", {}).items()))
-    return "\n".join(lines) + "\n\nUnder the chosen reading: " + verdicts + "\n"
+    return table + "\nUnder the chosen reading: " + verdicts + "\n"
 
 
 #: The cross-check of the LMGC90-example numerics in LMGC90 itself (bench/lmgc90/).
@@ -211,15 +214,12 @@ def markdown(directory):
     directory = Path(directory)
     if not (directory / "analysis.csv").exists():
         return "```{note}\nNo attribution data: `granular-slip attribution` writes it.\n```\n"
-    analysis = _read(directory / "analysis.csv")
-    simulation = _read(directory / "simulation.csv") if (directory / "simulation.csv").stat().st_size else []
+    analysis = read_table(directory / "analysis.csv")
+    simulation = _optional(directory / "simulation.csv")
     decision = json.loads((directory / "decision.json").read_text())
     chosen = decision["chosen"]
-    transient = _read(directory / "transient.csv") if (directory / "transient.csv").exists() else []
-    cell = _read(directory / "cell.csv") if (directory / "cell.csv").exists() else []
-    grains = _read(directory / "grains.csv") if (directory / "grains.csv").exists() else []
-    letter_path = directory / "letter.csv"
-    letter = _read(letter_path) if letter_path.exists() and letter_path.stat().st_size else []
+    transient, cell = _optional(directory / "transient.csv"), _optional(directory / "cell.csv")
+    grains, letter = _optional(directory / "grains.csv"), _optional(directory / "letter.csv")
     floors = decision["floors"]
     parts = [
         "## The readings of the paper campaign\n",
@@ -232,11 +232,11 @@ def markdown(directory):
         analysis_markdown(analysis, chosen),
         "\n" + " ".join(verdict(shape, decision["fits"][shape]) for shape in SHAPES if shape in decision["fits"]) + "\n",
         "\n## The simulation settings\n",
-        simulation_markdown(simulation, chosen),
+        simulation_markdown(simulation),
         lmgc90_markdown(),
         "\n## The elongated grain\n",
         "Under the chosen reading, at 29° and H = 30 d (the μ_pw series of each grain):\n",
-        grains_markdown(grains, chosen),
+        grains_markdown(grains),
         "\n## The decision\n",
         decision_markdown(decision),
         "\n## The `letter` preset\n",

@@ -363,6 +363,19 @@ def best_grain(grains, chosen):
     return min(scored, key=lambda row: row["score"]) if scored else None
 
 
+def read_table(path):
+    """A table written by :func:`write_table`, numbers and booleans typed back (list of dict)."""
+    rows = []
+    for row in csv.DictReader(Path(path).open()):
+        for key, value in row.items():
+            try:
+                row[key] = float(value)
+            except ValueError:
+                row[key] = {"True": True, "False": False}.get(value, value)
+        rows.append(row)
+    return rows
+
+
 def write_table(path, table):
     """Write a list of dicts as CSV (columns in first-seen order, floats to the last digit)."""
     columns = list(dict.fromkeys(key for row in table for key in row))

@@ -92,6 +92,22 @@ def free_surface(y, solid_fraction):
     return float(np.interp(half, [phi[k + 1], phi[k]], [y[k + 1], y[k]]))
 
 
+def _bulk_slabs(caller, y, solid_fraction, usable, wall_band, surface_band):
+    """(free surface h, mask of the usable slabs with wall_band <= y <= h - surface_band) [d].
+
+    Raises ValueError naming ``caller`` on negative bands or fewer than :data:`MIN_SLABS` slabs.
+    """
+    if not (wall_band >= 0 and surface_band >= 0):
+        raise ValueError(f"{caller}: wall_band and surface_band must be >= 0 (diameters), "
+                         f"got {wall_band!r}, {surface_band!r}")
+    surface = free_surface(y, solid_fraction)
+    chosen = (y >= wall_band) & (y <= surface - surface_band) & usable
+    if np.count_nonzero(chosen) < MIN_SLABS:
+        raise ValueError(f"{caller}: {np.count_nonzero(chosen)} slabs between {wall_band} d and "
+                         f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
+    return surface, chosen
+
+
 def shear_rate_exponent(y, solid_fraction, shear_rate, *, wall_band=WALL_BAND, surface_band=SURFACE_BAND):
     """Fit gamma_dot = C (h - y)^n between the wall band and the surface band.
 
@@ -113,16 +129,10 @@ def shear_rate_exponent(y, solid_fraction, shear_rate, *, wall_band=WALL_BAND, s
     ValueError
         Negative bands, or fewer than :data:`MIN_SLABS` slabs to fit.
     """
-    if not (wall_band >= 0 and surface_band >= 0):
-        raise ValueError(f"shear_rate_exponent: wall_band and surface_band must be >= 0 (diameters), "
-                         f"got {wall_band!r}, {surface_band!r}")
     y = np.asarray(y, dtype=np.float64)
     rate = np.asarray(shear_rate, dtype=np.float64)
-    surface = free_surface(y, solid_fraction)
-    chosen = (y >= wall_band) & (y <= surface - surface_band) & np.isfinite(rate) & (rate > 0)
-    if np.count_nonzero(chosen) < MIN_SLABS:
-        raise ValueError(f"shear_rate_exponent: {np.count_nonzero(chosen)} slabs between {wall_band} d and "
-                         f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
+    surface, chosen = _bulk_slabs("shear_rate_exponent", y, solid_fraction, np.isfinite(rate) & (rate > 0),
+                                  wall_band, surface_band)
     exponent, log_prefactor = np.polyfit(np.log(surface - y[chosen]), np.log(rate[chosen]), 1)
     return ShearRateFit(float(exponent), float(np.exp(log_prefactor)), surface, int(np.count_nonzero(chosen)))
 
@@ -181,16 +191,9 @@ def bagnold_fit(y, velocity_x, solid_fraction, *, wall_band=WALL_BAND, surface_b
     >>> round(fit.wall_velocity, 9), round(fit.wall_shear_rate, 9)
     (0.2, 0.082158384)
     """
-    if not (wall_band >= 0 and surface_band >= 0):
-        raise ValueError(f"bagnold_fit: wall_band and surface_band must be >= 0 (diameters), "
-                         f"got {wall_band!r}, {surface_band!r}")
     y = np.asarray(y, dtype=np.float64)
     vx = np.asarray(velocity_x, dtype=np.float64)
-    surface = free_surface(y, solid_fraction)
-    chosen = (y >= wall_band) & (y <= surface - surface_band) & np.isfinite(vx)
-    if np.count_nonzero(chosen) < MIN_SLABS:
-        raise ValueError(f"bagnold_fit: {np.count_nonzero(chosen)} slabs between {wall_band} d and "
-                         f"h - {surface_band} d = {surface - surface_band:.3g} d; at least {MIN_SLABS} are needed")
+    surface, chosen = _bulk_slabs("bagnold_fit", y, solid_fraction, np.isfinite(vx), wall_band, surface_band)
     design = np.column_stack((np.ones(np.count_nonzero(chosen)), surface ** 1.5 - (surface - y[chosen]) ** 1.5))
     (v0, c), *_ = np.linalg.lstsq(design, vx[chosen], rcond=None)
     return BagnoldFit(float(v0), float(1.5 * c * np.sqrt(surface)), surface, int(np.count_nonzero(chosen)))

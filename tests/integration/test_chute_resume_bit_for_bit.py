@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from _chute_configs import write_config
 from _interrupt import die_when
-from _run_equality import assert_same_results
+from _run_equality import assert_same_results, uninterrupted_run
 
 from granular_slip.chute_run import (ChuteRun, checkpoint_path, end_state_path, window_covered,
                                      summarize_run_file, window_summaries)
@@ -40,10 +40,7 @@ def config_file(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def straight(config_file):
-    """The uninterrupted run."""
-    path = config_file.parent / "straight.h5"
-    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
-    return load_run(path)
+    return uninterrupted_run(config_file)
 
 
 def crash(config_file, path, at_step):

@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 from _chute_configs import write_config
-from _run_equality import assert_same_results
+from _run_equality import assert_same_results, uninterrupted_run
 
 from granular_slip.chute_run import checkpoint_path, end_state_path
 from granular_slip.cli import main
@@ -32,10 +32,7 @@ def config_file(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def straight(config_file):
-    """The uninterrupted run."""
-    path = config_file.parent / "straight.h5"
-    assert main(["run", str(config_file), "-o", str(path), "--no-progress"]) == 0
-    return load_run(path)
+    return uninterrupted_run(config_file)
 
 
 def interrupted(config_file, path, signum):

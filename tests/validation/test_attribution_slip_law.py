@@ -11,7 +11,6 @@ Under the chosen reading the regular pentagons' law counts as reproduced when A 
 within 0.05 of the letter's (``LETTER_TOLERANCE_A``, ``_B``); where it is not, the miss must be a
 measured one: the letter's A or B outside the published 95 % interval.
 """
-import csv
 import json
 import math
 from pathlib import Path
@@ -19,7 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granular_slip.analysis.attribution import BASE_FACTOR, analysis_table, chosen_convention, convention_of, scatter_floors
+from granular_slip.analysis.attribution import (BASE_FACTOR, analysis_table, chosen_convention, convention_of,
+                                                read_table, scatter_floors)
 from granular_slip.analysis.conventions import fit_convention
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, letter_agreement, partition_runs
 from granular_slip.campaign import read_rows
@@ -37,15 +37,7 @@ def decision():
 
 
 def _published_rows():
-    rows = []
-    for row in csv.DictReader((PROCESSED / "attribution" / "analysis.csv").open()):
-        for key, value in row.items():
-            try:
-                row[key] = float(value)
-            except ValueError:
-                row[key] = {"True": True, "False": False}.get(value, value)
-        rows.append(row)
-    return rows
+    return read_table(PROCESSED / "attribution" / "analysis.csv")
 
 
 def test_the_rule_chooses_the_published_reading(decision):
