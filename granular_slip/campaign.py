@@ -152,8 +152,8 @@ PRESETS = {
     # window average by at most half of it.
     #
     # The angle: a deposit tilted to 30 deg does not always start flowing. Deposited from seeds 0-7
-    # and tilted, regular pentagons on mu_pw = 0.65 were at rest 1 s later in 4 of 8 deposits (2
-    # or 3 of 8 under the earlier absolute contact alert), and on mu_pw = 0.7 in 1 of 5; at 32 deg
+    # and tilted, regular pentagons on mu_pw = 0.65 are at rest 1 s later in 4 of 8 deposits,
+    # and on mu_pw = 0.7 in 1 of 5; at 32 deg
     # all 8 started (1.2-1.5 m/s at 3 s for the slowest two), and at 30 deg with H = 20 d one of 8
     # had hardly started after 1 s. A test that runs the preset on another machine meets another
     # deposit, so the cell must start whatever the deposit: 32 deg.

@@ -10,11 +10,10 @@ observables scatter chaotically from run to run (the slip number by ~30 %,
 mu_w by ~2.5 %), more than any trend with the tolerance, so the presets are
 chosen on what is resolved, under three rules: at most 0.5 % of the steps at
 the sweep cap, mean interpenetration below 1e-3 d, and dt sqrt(g/d) <= 0.01
-(at 0.02 a grain faster than about 11 sqrt(g d) tripped the runaway guard of
-that measurement, a quarter of d_min per step, as the developed base case
-did; 0.03 and 0.04 tripped it on the front's first step; the guard is half a
-diameter since, and measured relative to the local flow since the 80 d deep
-chute, whose surface moved as a whole at 4.1 m/s).
+(on the front, at 0.02 a grain faster than about 11 sqrt(g d) moves more than
+a quarter of d_min in one step, and at 0.03 and 0.04 on the first step; the
+runaway guard, half a diameter relative to the local flow, is in
+:class:`granular_slip.Simulation`).
 
 * ``fast``: tolerance 1e-3, the cheapest setting that keeps some hundreds of
   sweeps per step (tolerance 1e-2 stops after ~80, fewer than the 200-sweep cap
