@@ -165,6 +165,9 @@ def wall_reading(row, profile, convention):
     vx = np.asarray(profile["velocity"], dtype=np.float64)[:, 0]
     phi = np.asarray(profile["solid_fraction"], dtype=np.float64)
     first_rolling = -float(profile["omega"][0]) * d / 2
+    # the Bagnold fit of the bulk, fitted once when either reading takes it
+    if "Bagnold at the wall" in (convention.slip_velocity, convention.shear_rate):
+        bulk = bagnold_fit(y / d, vx, phi)
     if convention.slip_velocity in ("base grains", "sliding part"):
         v_slip = row["v_slip"] if convention.slip_velocity == "base grains" else row["v_sliding"]
         v_rolling = row["v_rolling"]
@@ -176,14 +179,14 @@ def wall_reading(row, profile, convention):
             band = (y >= SHEAR_RATE_BAND[0] * d) & (y <= SHEAR_RATE_BAND[1] * d) & np.isfinite(vx)
             v_slip = float(np.polyval(np.polyfit(y[band], vx[band], 1), 0.0))
         else:
-            v_slip = bagnold_fit(y / d, vx, phi).wall_velocity
+            v_slip = bulk.wall_velocity
         v_rolling, sliding = first_rolling, v_slip - first_rolling
     if convention.shear_rate == "layers 2-4":
         rate = band_shear_rate(y, vx, d, SHEAR_RATE_BAND)
     elif convention.shear_rate == "layers 1-2":
         rate = band_shear_rate(y, vx, d, FIRST_LAYERS_BAND)
     elif convention.shear_rate == "Bagnold at the wall":
-        rate = bagnold_fit(y / d, vx, phi).wall_shear_rate / d
+        rate = bulk.wall_shear_rate / d
     else:
         surface = free_surface(y / d, phi) * d
         filled = np.isfinite(vx)
