@@ -104,6 +104,16 @@ def _record(fit, shape, floors, **columns):
             "score": letter_score(fit, shape, floor_A=floor_A, floor_B=floor_B)}
 
 
+def _fits(directory, rows, conventions, shape, floors, n_bootstrap, *, cost=True, **columns):
+    """The :func:`_record` of ``rows`` (of ``directory``'s profiles) under each convention, with
+    ``columns`` and, with ``cost``, ``wall_hours`` (the rows' simulation cost)."""
+    profiles = _profiles(directory, rows)
+    if cost:
+        columns["wall_hours"] = sum(row["wall_seconds"] for row in rows) / 3600
+    return [_record(fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap), shape, floors, **columns)
+            for convention in conventions]
+
+
 def analysis_table(processed_dir, floors, *, n_bootstrap=2000):
     """Every reading of the paper campaign's published fit sets.
 
@@ -125,10 +135,8 @@ def analysis_table(processed_dir, floors, *, n_bootstrap=2000):
     table = []
     for shape, factor in (("regular", 1.0), ("elongated", BASE_FACTOR)):
         fitted = partition_runs(rows, shape=shape, elliptic_factor=factor)[0]
-        profiles = _profiles(paper, fitted)
-        for convention in all_conventions():
-            fit = fit_convention(fitted, profiles, convention, n_bootstrap=n_bootstrap)
-            table.append(_record(fit, shape, floors, elliptic_factor=factor))
+        table += _fits(paper, fitted, all_conventions(), shape, floors, n_bootstrap, cost=False,
+                       elliptic_factor=factor)
     return table
 
 
@@ -196,12 +204,9 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
                      and row["density"] == rows[0]["density"]]
         for label, chosen, directory in (("setting", rows, processed_dir / study.preset),
                                          ("paper", reference, processed_dir / "paper")):
-            profiles = _profiles(directory, chosen)
-            for convention in conventions:
-                fit = fit_convention(chosen, profiles, convention, n_bootstrap=n_bootstrap)
-                table.append(_record(fit, study.shape, floors, hypothesis=study.hypothesis, setting=study.setting,
-                                     runs=label, elliptic_factor=study.elliptic_factor,
-                                     wall_hours=sum(row["wall_seconds"] for row in chosen) / 3600))
+            table += _fits(directory, chosen, conventions, study.shape, floors, n_bootstrap,
+                           hypothesis=study.hypothesis, setting=study.setting, runs=label,
+                           elliptic_factor=study.elliptic_factor)
     return table
 
 
@@ -231,11 +236,8 @@ def grain_table(processed_dir, floors, conventions, *, grains=GRAINS, n_bootstra
                 and row["density"] == 1000.0]
         if not rows:
             continue
-        profiles = _profiles(processed_dir / preset, rows)
-        for convention in conventions:
-            fit = fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap)
-            table.append(_record(fit, "elongated", floors, preset=preset, vertex_axis=axis, elliptic_factor=factor,
-                                 wall_hours=sum(row["wall_seconds"] for row in rows) / 3600))
+        table += _fits(processed_dir / preset, rows, conventions, "elongated", floors, n_bootstrap,
+                       preset=preset, vertex_axis=axis, elliptic_factor=factor)
     return table
 
 
@@ -260,11 +262,8 @@ def letter_table(processed_dir, floors, conventions, *, n_bootstrap=2000):
         rows = partition_runs(read_rows(csv_path), shape=shape, elliptic_factor=factor)[0]
         if not rows:
             continue
-        profiles = _profiles(Path(processed_dir) / LETTER_PRESET, rows)
-        for convention in conventions:
-            fit = fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap)
-            table.append(_record(fit, shape, floors, elliptic_factor=factor,
-                                 wall_hours=sum(row["wall_seconds"] for row in rows) / 3600))
+        table += _fits(Path(processed_dir) / LETTER_PRESET, rows, conventions, shape, floors, n_bootstrap,
+                       elliptic_factor=factor)
     return table
 
 
