@@ -79,8 +79,9 @@ def chute_simulation(config, solver=None):
     ----------
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
-        Overrides the config's [solver] tolerance, cap and criterion; the alert distance and
-        the runaway guard are the config's (``solver.alert_scaled``, ``solver.max_displacement``).
+        Overrides the config's [solver] tolerance, cap and criterion; the alert distance, the
+        runaway guard and the contact configuration are the config's (``solver.alert_scaled``,
+        ``solver.max_displacement``, ``solver.contact_configuration``).
     """
     if solver is None:
         solver = SolverSettings(tolerance=config.solver.tolerance, max_iterations=config.solver.max_iterations,
@@ -91,6 +92,8 @@ def chute_simulation(config, solver=None):
         options["alert_distance"] = config.solver.alert_scaled * float(np.min(scene.compiled().diameters))
     if config.solver.max_displacement is not None:
         options["max_displacement"] = config.solver.max_displacement
+    if config.solver.contact_configuration is not None:
+        options["contact_configuration"] = config.solver.contact_configuration
     return Simulation(scene, dt=config.dt(), theta=config.solver.theta, solver=solver, **options)
 
 

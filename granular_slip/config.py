@@ -257,6 +257,10 @@ class SolverSection(_Section):
     max_displacement : float or None
         Runaway guard: the largest step of a body relative to the flow around it, in units of
         the smallest diameter [1], in (0, 1]; None (the default): :class:`granular_slip.Simulation`'s 0.5.
+    contact_configuration : {"start", "predicted"} or None
+        Where each step's contacts are detected: at its start, the gaps advanced by
+        (1 - theta) dt u_n, or at q + (1 - theta) dt v, LMGC90's configuration; None (the
+        default): "start".
     """
 
     section: ClassVar[str] = "solver"
@@ -268,6 +272,7 @@ class SolverSection(_Section):
     criterion: str = _choice("quad", "quad", "maxm", "qm16")
     alert_scaled: float | None = _number(None, gt=0, optional=True)
     max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
+    contact_configuration: str | None = _choice(None, "start", "predicted", optional=True)
 
     def __post_init__(self):
         if self.dt is not None and self.dt_scaled is not None:

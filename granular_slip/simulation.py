@@ -2,9 +2,10 @@
 
 One step from t_i to t_i + dt:
 
-1. detect contacts at the configuration q_i (gap <= alert distance, widened to
-   twice the distance each pair can close in a step at its relative velocity, and
-   to twice the step of the fastest grain relative to the flow);
+1. detect contacts at the configuration q_i, or at the predicted configuration
+   q_i + (1 - theta) dt v_i (``contact_configuration``) (gap <= alert distance,
+   widened to twice the distance each pair can close in a step at its relative
+   velocity, and to twice the step of the fastest grain relative to the flow);
 2. free velocities v_free = v_i + dt g;
 3. impulses r by nonlinear Gauss-Seidel on the exact Signorini-Coulomb law,
    warm-started from the previous step (see ``solver/_nlgs.pyx``);
@@ -21,7 +22,7 @@ from granular_slip.contact import ContactDetector
 from granular_slip.contact.relative_motion import relative_motion
 from granular_slip.frame import Frame
 from granular_slip.solver import GaussSeidel, SolverSettings
-from granular_slip.validation import check_range, check_vector
+from granular_slip.validation import check_choice, check_range, check_vector
 
 
 #: Documented range of the dimensionless time step dt sqrt(|g| / d), d the mean
@@ -40,6 +41,12 @@ class RunawayVelocity(SimulationError):
     """A body would move more than the allowed fraction of d_min in one step relative to the flow
     around it: the motion outran the time step (the state is finite)."""
 
+
+#: Where the contacts of a step are detected: at its start, with the gaps advanced
+#: linearly by (1 - theta) dt u_n; or at the predicted configuration
+#: q_i + (1 - theta) dt v_i, where points, normals, arms and gaps are measured
+#: (LMGC90's choice).
+CONTACT_CONFIGURATIONS = ("start", "predicted")
 
 #: The alert of a pair covers this many steps of closing at its current relative
 #: speed: twice the step, for the change of velocity within it.
@@ -101,6 +108,11 @@ class Simulation:
         flows whose mean velocity had levelled off; measured against the
         absolute velocity, 0.5 stopped a steadily accelerating 80 d deep bed
         whose surface moved as a whole at 4.1 m/s.
+    contact_configuration : {"start", "predicted"}
+        Where contacts are detected (`CONTACT_CONFIGURATIONS`): at the step's start, with
+        each gap advanced by (1 - theta) dt u_n (the default), or at q_i + (1 - theta) dt v_i,
+        LMGC90's configuration, where rotations move the points and normals as well. The
+        two agree exactly for bodies that do not rotate.
 
     Attributes
     ----------
@@ -121,9 +133,12 @@ class Simulation:
         and 'solver'.
     """
 
-    def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5):
+    def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5,
+                 contact_configuration="start"):
         self.dt = check_range("dt", dt, low=0.0, low_open=True)
         self.theta = check_range("theta", theta, low=0.5, high=1.0)
+        self.contact_configuration = check_choice("contact_configuration", contact_configuration,
+                                                  CONTACT_CONFIGURATIONS)
         self.settings = solver if solver is not None else SolverSettings()
         self.max_displacement = check_range("max_displacement", max_displacement, low=0.0, high=1.0,
                                             low_open=True)
@@ -251,7 +266,8 @@ class Simulation:
         # the horizon times the largest relative speed
         horizon = ALERT_HORIZON_STEPS * self.dt
         alert = max(self.alert_distance, horizon * float(np.max(motion.speeds)))
-        contacts = self.detector.detect(self.positions, self.angles, alert, velocities=begin[:n], horizon=horizon,
+        positions, angles, gap_theta = self._contact_configuration(begin[:n])
+        contacts = self.detector.detect(positions, angles, alert, velocities=begin[:n], horizon=horizon,
                                         motion=motion)
         toc = time.perf_counter()
         contacts = self.solver.in_sweep_order(contacts)
@@ -261,7 +277,7 @@ class Simulation:
         restitution = np.ascontiguousarray(self.scene.restitution[materials0, materials1])
         self._state += self._gravity_step
         report = self.solver.solve(contacts, friction, restitution, begin, self._state,
-                                   self._inverse_mass, self.dt, self.theta)
+                                   self._inverse_mass, self.dt, gap_theta)
         self.timings["detection"] += toc - tic
         self.timings["solver"] += time.perf_counter() - toc
         mean = (1.0 - self.theta) * begin[:n] + self.theta * self._state[:n]
@@ -276,6 +292,17 @@ class Simulation:
                             contacts.n_contacts, report.updates))
         self._check_state(mean, self.step_count)
         return report
+
+    def _contact_configuration(self, velocities):
+        """Positions and angles to detect the step's contacts at, and the theta that advances
+        their gaps by (1 - theta) dt u_n (1: the gaps are those of the predicted configuration)."""
+        if self.contact_configuration == "start":
+            return self.positions, self.angles, self.theta
+        lead = (1.0 - self.theta) * self.dt
+        positions = self.positions + lead * velocities[:, :2]
+        if self.scene.periodic_length is not None:
+            positions[:, 0] %= self.scene.periodic_length
+        return positions, self.angles + lead * velocities[:, 2], 1.0
 
     def _check_state(self, velocities, step):
         """Stop on NaN, or on a step that moves a body more than max_displacement d_min relative to

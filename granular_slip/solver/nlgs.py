@@ -118,7 +118,11 @@ class GaussSeidel:
         velocities : ndarray of shape (n_bodies + 1, 3)
             Free velocities v^i + dt M^-1 F on entry; end-of-step velocities on exit.
         inverse_mass : ndarray of shape (n_bodies + 1, 2)
-        dt, theta : float
+        dt : float
+            Time step [s].
+        theta : float
+            The Signorini condition reads each gap advanced by (1 - theta) dt u_n (the
+            Moreau-Jean theta; 1 for gaps measured at the predicted configuration).
 
         Returns
         -------

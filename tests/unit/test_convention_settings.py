@@ -6,12 +6,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granular_slip import Simulation, SolverSettings
+from granular_slip import Scene, Simulation, SolverSettings
 from granular_slip.campaign import preset_configs
 from granular_slip.chute import chute_simulation
 from granular_slip.config import ConfigError, RunConfig
 from granular_slip.geometry import elliptic_polygon, mass_properties
-from tests.conftest import deposit_scene
+from tests.conftest import DIAMETER, GRAVITY, deposit_scene, square
 
 PAPER_RUNS = Path(__file__).resolve().parents[2] / "data" / "processed" / "paper" / "runs.csv"
 RUN = {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1}
@@ -97,3 +97,63 @@ def test_qm16_needs_the_quad_norms_and_the_peaks_within_16_666_tolerances():
     assert reports["qm16"].iterations == max(reports["quad"].iterations, reports["maxm"].iterations)
     # the norms it reports are the quadratic ones, below the tolerance
     assert max(reports["qm16"].norms) < tolerance
+
+
+def _stack(contact_configuration, dt=1e-4):
+    """Two squares falling and sliding along x onto the base and onto each other, no spin."""
+    scene = Scene(gravity=(0.0, -GRAVITY), periodic_length=10 * DIAMETER)
+    scene.add_wall((0.0, 0.0), (0.0, 1.0), material="base")
+    scene.add_polygon(square(DIAMETER), (3 * DIAMETER, 0.51 * DIAMETER), velocity=(0.02, -0.05), density=1000.0)
+    scene.add_polygon(square(DIAMETER), (3 * DIAMETER, 1.53 * DIAMETER), velocity=(0.02, -0.1), density=1000.0)
+    scene.contact_law("grain", "base", friction=0.5)
+    scene.contact_law("grain", "grain", friction=0.3)
+    return Simulation(scene, dt=dt, solver=SolverSettings(tolerance=1e-12, max_iterations=200),
+                      contact_configuration=contact_configuration)
+
+
+def test_predicted_configuration_is_the_start_one_for_bodies_that_do_not_spin():
+    # faces stay parallel, so the (1 - theta) dt shift of every body moves points and gaps linearly,
+    # exactly as the start configuration's gap prediction does: the same motion to round-off
+    start, predicted = _stack("start"), _stack("predicted")
+    for sim in (start, predicted):
+        sim.run(200)
+    assert start.contacts.n_contacts == predicted.contacts.n_contacts == 4
+    assert np.max(np.abs(start.omegas)) < 1e-9 and np.max(np.abs(predicted.omegas)) < 1e-9
+    np.testing.assert_allclose(predicted.positions, start.positions, rtol=0, atol=1e-12 * DIAMETER)
+    np.testing.assert_allclose(predicted.velocities, start.velocities, rtol=0, atol=1e-9)
+
+
+def test_predicted_configuration_measures_gaps_where_lmgc90_does():
+    # a spinning square: its lowest corner's gap is measured at q + (1 - theta) dt v of the step start
+    dt, theta, omega, velocity = 1e-4, 0.5, 40.0, np.array([0.1, -0.2])
+    sides = {}
+    for configuration in ("start", "predicted"):
+        scene = Scene(gravity=(0.0, -GRAVITY))
+        scene.add_wall((0.0, 0.0), (0.0, 1.0), material="base")
+        angle, height = 0.3, 0.5 * DIAMETER * (np.cos(0.3) + np.sin(0.3)) + 0.03 * DIAMETER
+        scene.add_polygon(square(DIAMETER), (0.0, height), angle=angle, velocity=tuple(velocity), omega=omega,
+                          density=1000.0)
+        scene.contact_law("grain", "base", friction=0.5)
+        sim = Simulation(scene, dt=dt, theta=theta, alert_distance=0.05 * DIAMETER,
+                         contact_configuration=configuration)
+        sim.step()
+        lead = (1.0 - theta) * dt if configuration == "predicted" else 0.0
+        a = angle + lead * omega
+        rotation = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        corners = square(DIAMETER) @ rotation.T + np.array([0.0, height]) + lead * velocity
+        sides[configuration] = (float(np.min(sim.contacts.gaps)), float(corners[:, 1].min()))
+    for configuration, (gap, exact) in sides.items():
+        assert gap == pytest.approx(exact, abs=1e-12 * DIAMETER), configuration
+    # the spin brings the corner down faster than the centre falls: the two configurations differ
+    assert sides["start"][0] - sides["predicted"][0] > 1e-3 * DIAMETER
+
+
+def test_contact_configuration_is_a_solver_key():
+    base = {"particles": {"shape": "regular"}, "chute": {"height": 5.0, "length": 5.0}, "run": RUN}
+    assert chute_simulation(RunConfig.from_dict(base)).contact_configuration == "start"
+    chosen = RunConfig.from_dict({**base, "solver": {"contact_configuration": "predicted"}})
+    assert chute_simulation(chosen).contact_configuration == "predicted"
+    with pytest.raises(ConfigError, match="solver.contact_configuration"):
+        RunConfig.from_dict({**base, "solver": {"contact_configuration": "end"}})
+    with pytest.raises(ValueError, match="contact_configuration"):
+        _stack("midpoint")
