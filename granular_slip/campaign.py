@@ -212,6 +212,14 @@ PRESETS["lmgc90-example-numerics"] = Preset(
     variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
+PRESETS["cold-start-at-tilt"] = Preset(
+    description="the runs of lmgc90-example-numerics with the flow's first solve from zero impulses, as an "
+                "engine restarted from a deposit's positions and velocities alone",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
+                          {**LMGC90_EXAMPLE_SOLVER, "start_at_tilt": "cold"}),
+    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
 PRESETS["major-axis-pentagons"] = Preset(
     description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
                 "factors 1.25 and 1.5, four mu_pw",

@@ -3,7 +3,9 @@
 With ``chute.launch_angle_deg`` the tilt goes to that angle, and the chute is
 set to ``chute.angle_deg`` after ``chute.launch_duration`` (a whole number of
 steps, counted from the tilt, as every time below): the bed is observed on its
-chute after being set flowing on a steeper one.
+chute after being set flowing on a steeper one. With ``solver.start_at_tilt =
+"cold"`` the flow's first solve starts from zero impulses instead of the
+deposit's.
 
 During the flow the run records its time series and snapshots
 (:mod:`granular_slip.run_recording`). At the end come profiles and wall
@@ -238,6 +240,8 @@ class ChuteRun:
         self.bed_height = bed_height_from_profile(profiles)
         chute = self.config.chute
         sim.set_gravity(tilted_gravity(chute.launch_angle_deg if chute.launched else chute.angle_deg, chute.gravity))
+        if self.config.solver.start_at_tilt == "cold":
+            sim.solver.forget()
         self.phase = "flow"
         self.tilt_step = sim.step_count
         self.recording.start(sim.frame())

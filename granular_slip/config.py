@@ -261,6 +261,10 @@ class SolverSection(_Section):
         Where each step's contacts are detected: at its start, the gaps advanced by
         (1 - theta) dt u_n, or at q + (1 - theta) dt v, LMGC90's configuration; None (the
         default): "start".
+    start_at_tilt : {"warm", "cold"} or None
+        The first solve of the flow: "warm" starts from the deposit's last contact impulses,
+        "cold" from zero, as an engine restarted from the deposit's positions and velocities
+        alone; None (the default): "warm". Below a tight tolerance the two flows differ.
     """
 
     section: ClassVar[str] = "solver"
@@ -273,6 +277,7 @@ class SolverSection(_Section):
     alert_scaled: float | None = _number(None, gt=0, optional=True)
     max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
     contact_configuration: str | None = _choice(None, "start", "predicted", optional=True)
+    start_at_tilt: str | None = _choice(None, "warm", "cold", optional=True)
 
     def __post_init__(self):
         if self.dt is not None and self.dt_scaled is not None:

@@ -165,6 +165,10 @@ class GaussSeidel:
             height = -height
         return contacts.take(np.argsort(height, kind="stable"))
 
+    def forget(self):
+        """Clear the warm-start memory: the next solve starts from zero impulses."""
+        self.restore(np.zeros(0, dtype=np.int64), np.zeros((0, 2)))
+
     def restore(self, keys, impulses):
         """Set the warm-start memory (from a checkpoint)."""
         self.keys = np.asarray(keys, dtype=np.int64).copy()

@@ -9,6 +9,7 @@ import pytest
 from granular_slip import Scene, Simulation, SolverSettings
 from granular_slip.campaign import preset_configs
 from granular_slip.chute import chute_simulation
+from granular_slip.chute_run import ChuteRun
 from granular_slip.config import ConfigError, RunConfig
 from granular_slip.geometry import elliptic_polygon, mass_properties
 from tests.conftest import DIAMETER, GRAVITY, deposit_scene, square
@@ -157,3 +158,28 @@ def test_contact_configuration_is_a_solver_key():
         RunConfig.from_dict({**base, "solver": {"contact_configuration": "end"}})
     with pytest.raises(ValueError, match="contact_configuration"):
         _stack("midpoint")
+
+
+def _tilted(start_at_tilt, tmp_path):
+    """A small chute run stepped to the end of its first flow step."""
+    solver = {} if start_at_tilt is None else {"start_at_tilt": start_at_tilt}
+    config = RunConfig.from_dict({"particles": {"shape": "regular"}, "chute": {"height": 4.0, "length": 5.0},
+                                  "solver": {"dt_scaled": 0.02, "tolerance": 1e-3, **solver},
+                                  "run": {**RUN, "settle_duration": 0.02}})
+    run = ChuteRun(config, tmp_path / f"{start_at_tilt}.h5")
+    while run.phase == "settle":
+        run._after_step(run.sim.step())
+    memory = run.sim.solver.keys.shape[0]
+    report = run.sim.step()  # the first flow step
+    return memory, report.iterations, run.sim.velocities.copy()
+
+
+def test_cold_start_at_tilt_forgets_the_deposit_impulses(tmp_path):
+    warm_memory, warm_sweeps, warm = _tilted(None, tmp_path)
+    cold_memory, cold_sweeps, cold = _tilted("cold", tmp_path)
+    # the same deposit (deterministic for the seed), then the memory cleared or kept
+    assert warm_memory > 0 and cold_memory == 0
+    assert _tilted("warm", tmp_path)[0] == warm_memory
+    # from zero impulses the first flow step converges elsewhere (at a loose tolerance, noticeably)
+    assert cold_sweeps != warm_sweeps
+    assert np.max(np.abs(cold - warm)) > 1e-6
