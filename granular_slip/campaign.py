@@ -220,6 +220,14 @@ PRESETS["cold-start-at-tilt"] = Preset(
     variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
+PRESETS["predicted-contacts"] = Preset(
+    description="the runs of lmgc90-example-numerics with contacts detected at q + (1 - theta) dt v, "
+                "LMGC90's configuration",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
+                          {**LMGC90_EXAMPLE_SOLVER, "contact_configuration": "predicted"}),
+    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
 PRESETS["major-axis-pentagons"] = Preset(
     description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
                 "factors 1.25 and 1.5, four mu_pw",

@@ -3,7 +3,7 @@
     python bench/lmgc90/compare.py [LABEL=]SOURCE... [--window START:END ...] [--json OUT.json]
 
 A SOURCE ending in ``.h5`` is a complete granular_slip run file, one ending in ``.npz`` the output
-of run_lmgc90.py. Both are turned into the same objects, a time series of the package's names and
+of run_lmgc90.py or run_granular_slip.py. Both are turned into the same objects, a time series of the package's names and
 units and a list of `granular_slip.frame.Frame` (the LMGC90 snapshots with their contacts), and
 every number is then measured by the same code, the package's own: the window's frames and series
 go through `granular_slip.chute_run.summarize` (`granular_slip.sampling.WallSlip` and `Profiles`:
@@ -93,23 +93,23 @@ def package_source(label, path):
 
 
 def lmgc90_source(label, path):
-    """An output archive of run_lmgc90.py, its snapshots as Frames."""
+    """An output archive of run_lmgc90.py (or run_granular_slip.py), its snapshots as Frames."""
     data = np.load(path, allow_pickle=False)
     config = RunConfig.from_toml(str(data["config_toml"]))
     settings = json.loads(str(data["settings"]))
     dt, length = settings["dt"], float(data["periodic_length"])
     offsets = data["snapshot_contact_offsets"]
     shared = {name: data[name] for name in ("masses", "inertias", "diameters", "vertex_offsets", "local_vertices")}
+    # each item of an archive is read from disk on every access: read each once
+    snapshots = {name: data[f"snapshot_{name}"] for name in ("positions", "angles", "velocities", "omegas")}
+    contacts = {name: data[f"contact_{name}"] for name in ("bodies", "points", "normals", "impulses", "arms")}
     frames = []
     for k, time in enumerate(data["snapshot_time"]):
         part = slice(offsets[k], offsets[k + 1])
         frames.append(Frame(
-            time=float(time), dt=dt, positions=data["snapshot_positions"][k], angles=data["snapshot_angles"][k],
-            velocities=data["snapshot_velocities"][k], omegas=data["snapshot_omegas"][k], **shared,
+            time=float(time), dt=dt, **{name: values[k] for name, values in snapshots.items()}, **shared,
             wall_points=np.array([[0.0, 0.0]]), wall_normals=np.array([[0.0, 1.0]]), periodic_length=length,
-            contact_bodies=data["contact_bodies"][part], contact_points=data["contact_points"][part],
-            contact_normals=data["contact_normals"][part], contact_impulses=data["contact_impulses"][part],
-            contact_arms=data["contact_arms"][part]))
+            **{f"contact_{name}": values[part] for name, values in contacts.items()}))
     force = data["series_base_force"]
     # the package's base stresses: the base's normal and tangential (along (-1, 0)) traction per length
     series = {"time": data["series_time"], "mean_velocity": data["series_mean_velocity"],

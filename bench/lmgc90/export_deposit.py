@@ -1,6 +1,6 @@
 """Write the deposit of a complete granular_slip run file as a plain NumPy archive for LMGC90.
 
-    python bench/lmgc90/export_deposit.py RUN.h5 OUT.npz
+    python bench/lmgc90/export_deposit.py RUN.h5 OUT.npz [--perturb SEED [--amplitude V]]
 
 The first frame of a run file is the state at the tilt (the end of the deposit); the run's
 configuration is stored inside the file. The archive holds what another engine needs to start
@@ -17,7 +17,11 @@ the same flow from the same state, in SI units:
 * the sampling of the run: ``duration``, ``averaging_window``, ``sampling_interval``,
   ``snapshot_interval`` [s], ``slab_width`` [d];
 * its identity: ``config_toml``, ``run_id``, ``source`` (the run file's path), ``tilt_time`` [s]
-  and ``bed_height`` [m].
+  and ``bed_height`` [m]; ``perturbation_seed`` (-1 for none) and ``perturbation_amplitude`` [m/s].
+
+``--perturb SEED`` adds ``--amplitude`` (default 1e-6 m/s) times a standard normal draw of
+``numpy.random.default_rng(SEED)`` to the v_x of every grain: another realisation of the same flow,
+the same for every engine that reads the archive (the flows diverge within a fraction of a second).
 """
 import argparse
 import math
@@ -59,11 +63,24 @@ def deposit(run):
     }
 
 
+def perturbed(data, seed, amplitude):
+    """The deposit with amplitude [m/s] times a standard normal draw added to every grain's v_x."""
+    velocities = np.array(data["velocities"], dtype=np.float64)
+    velocities[:, 0] += amplitude * np.random.default_rng(seed).standard_normal(velocities.shape[0])
+    return {**data, "velocities": velocities, "perturbation_seed": seed, "perturbation_amplitude": amplitude}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="a complete granular_slip run file (.h5)")
     parser.add_argument("out", type=Path, help="the deposit archive to write (.npz)")
+    parser.add_argument("--perturb", type=int, metavar="SEED", help="another realisation: perturb v_x with this seed")
+    parser.add_argument("--amplitude", type=float, default=1e-6, help="the perturbation's scale [m/s] (default 1e-6)")
     args = parser.parse_args(argv)
+    if args.perturb is not None and args.perturb < 0:
+        sys.exit(f"export_deposit: error: --perturb must be a seed >= 0, got {args.perturb}")
+    if not args.amplitude > 0:
+        sys.exit(f"export_deposit: error: --amplitude must be > 0 m/s, got {args.amplitude}")
     try:
         run = load_run(args.run)
     except RunFileError as error:
@@ -72,7 +89,9 @@ def main(argv=None):
         sys.exit(f"export_deposit: error: {args.run} is not a complete run (status {run.provenance.get('status')!r})")
     if run.frames[0].periodic_length is None or not math.isfinite(run.frames[0].periodic_length):
         sys.exit(f"export_deposit: error: {args.run} is not periodic along x")
-    data = deposit(run)
+    data = {**deposit(run), "perturbation_seed": -1, "perturbation_amplitude": 0.0}
+    if args.perturb is not None:
+        data = perturbed(data, args.perturb, args.amplitude)
     np.savez(args.out, **data)
     print(f"{args.out}: {data['positions'].shape[0]} bodies, L = {data['periodic_length']:.6g} m, "
           f"dt = {data['dt']:.6g} s, mu_p {data['friction_grain']:g}, mu_pw {data['friction_base']:g}, "

@@ -61,6 +61,8 @@ STUDIES = (
     Study("H4", "LMGC90's example numerics (dt √(g/d) 0.05, QM/16 1.666e-3, ≤ 1000 sweeps, alert 0.36 d)",
           "lmgc90-example-numerics", "regular", 1.0),
     Study("H6", "H4 with the flow started cold (zero impulses at the tilt)", "cold-start-at-tilt", "regular", 1.0),
+    Study("H7", "H4 with contacts detected at q + (1 - θ) dt v (LMGC90's configuration)", "predicted-contacts",
+          "regular", 1.0),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
