@@ -69,7 +69,7 @@ def main():
                 if row["setting"] != setting or row["shape"] != shape:
                     continue
                 package = _is_package(row)
-                if row["runs"] == "paper":
+                if row["runs"] == "reference":
                     _point(axes, row, fmt="x", color=colour, ms=5, zorder=3)
                 else:
                     _point(axes, row, fmt="s", color=colour, mfc="none" if package else colour, ms=5, zorder=3,

@@ -105,12 +105,13 @@ def _wall_hours(row):
 
 
 def simulation_markdown(simulation):
-    """Each simulation setting and the paper runs of the same mu_pw, under both readings."""
+    """Each simulation setting and its reference's runs of the same mu_pw, under both readings."""
     if not simulation:
         return "```{note}\nNo simulation setting of the study has finished runs.\n```\n"
     return _fits_markdown(simulation, ("hypothesis", "setting", "runs"),
                           lambda row: (row["hypothesis"], row["setting"],
-                                       "the setting" if row["runs"] == "setting" else "paper, same μ_pw"),
+                                       "the setting" if row["runs"] == "setting"
+                                       else f"`{row['reference']}`, same μ_pw"),
                           ("wall hours",), _wall_hours)
 
 
@@ -154,8 +155,9 @@ def decision_markdown(decision):
     """The decision rule's steps after the reading: the simulation settings kept, the elongated grain."""
     lines = []
     for entry in decision.get("settings", []):
-        lines.append(f"* {entry['setting']}: score {number(entry['score'], 2)} against {number(entry['paper_score'], 2)} "
-                     f"for the paper runs of the same μ_pw, under the chosen reading: "
+        lines.append(f"* {entry['setting']}: score {number(entry['score'], 2)} against "
+                     f"{number(entry['reference_score'], 2)} for the runs of `{entry['reference']}` at the same "
+                     f"μ_pw, under the chosen reading: "
                      + ("**kept** (closer to the letter)." if entry["kept"] else "**not kept** (farther from the letter)."))
     grain = decision.get("grain")
     if grain:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from granular_slip import Scene, Simulation
+from granular_slip.config import RunConfig
 from granular_slip.simulation import CONTACT_CONFIGURATIONS
 from granular_slip.solver import SolverSettings
 from granular_slip.solver.nlgs import SWEEP_ORDERS
@@ -29,6 +30,7 @@ def parse(argv):
     parser.add_argument("deposit", type=Path, help="deposit archive written by export_deposit.py")
     parser.add_argument("--duration", type=float, required=True, help="flow to run [s]")
     parser.add_argument("--out", type=Path, required=True, help="output archive (.npz)")
+    parser.add_argument("--dt", type=float, help="time step [s] (default: the deposit's)")
     parser.add_argument("--tolerance", type=float, help="Gauss-Seidel tolerance (default: the deposit's)")
     parser.add_argument("--criterion", choices=("quad", "maxm", "qm16"), help="default: the deposit's")
     parser.add_argument("--max-sweeps", type=int, help="sweeps per step at most (default: the deposit's)")
@@ -58,8 +60,17 @@ def build(dep, args):
         max_iterations=args.max_sweeps if args.max_sweeps is not None else int(dep["max_iterations"]),
         criterion=args.criterion or str(dep["criterion"]), sweep_order=args.sweep_order)
     alert = args.alert if args.alert is not None else float(dep["alert"])
-    return Simulation(scene, dt=float(dep["dt"]), theta=float(dep["theta"]), solver=solver, alert_distance=alert,
+    dt = args.dt if args.dt is not None else float(dep["dt"])
+    return Simulation(scene, dt=dt, theta=float(dep["theta"]), solver=solver, alert_distance=alert,
                       max_displacement=args.max_displacement, contact_configuration=args.contact_configuration)
+
+
+def _with_time_step(config_toml, dt):
+    """The deposit's configuration with its [solver] time step set to dt [s] (the run's, which
+    compare.py reads its frames' steps by)."""
+    data = RunConfig.from_toml(config_toml).to_dict()
+    data["solver"] = {**{k: v for k, v in data["solver"].items() if k != "dt_scaled"}, "dt": dt}
+    return RunConfig.from_dict(data).to_toml()
 
 
 class Recorder:
@@ -72,7 +83,8 @@ class Recorder:
                       "masses": sim.masses, "inertias": sim.scene.inertias, "diameters": dep["diameters"],
                       "periodic_length": self.length, "settings": json.dumps(settings), "check": json.dumps({}),
                       "run_id": str(dep["run_id"]), "source": str(dep["source"]),
-                      "config_toml": str(dep["config_toml"]), "bed_height": float(dep["bed_height"])}
+                      "config_toml": _with_time_step(str(dep["config_toml"]), sim.dt),
+                      "bed_height": float(dep["bed_height"])}
         self.series = {name: [] for name in ("time", "mean_velocity", "kinetic_energy", "base_force", "sweeps_mean",
                                              "sweeps_max", "unconverged_steps", "n_contacts", "n_base_contacts",
                                              "wall_seconds")}

@@ -47,22 +47,25 @@ BASE_FACTOR = 1.5
 @dataclass(frozen=True)
 class Study:
     """A simulation setting: the runs of ``preset`` with ``shape`` and ``elliptic_factor``, against the
-    paper runs of the same grains (and the paper's vertex placement) at the same mu_pw."""
+    runs of the same grains at the same mu_pw of ``reference``, the preset it changes one setting of
+    (the paper campaign, or another study's)."""
 
     hypothesis: str
     setting: str
     preset: str
     shape: str
     elliptic_factor: float
+    reference: str = "paper"
 
 
 #: The simulation settings of the convention study.
 STUDIES = (
     Study("H4", "LMGC90's example numerics (dt √(g/d) 0.05, QM/16 1.666e-3, ≤ 1000 sweeps, alert 0.36 d)",
           "lmgc90-example-numerics", "regular", 1.0),
-    Study("H6", "H4 with the flow started cold (zero impulses at the tilt)", "cold-start-at-tilt", "regular", 1.0),
+    Study("H6", "H4 with the flow started cold (zero impulses at the tilt)", "cold-start-at-tilt", "regular", 1.0,
+          reference="lmgc90-example-numerics"),
     Study("H7", "H4 with contacts detected at q + (1 - θ) dt v (LMGC90's configuration)", "predicted-contacts",
-          "regular", 1.0),
+          "regular", 1.0, reference="lmgc90-example-numerics"),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
@@ -170,7 +173,7 @@ def convention_of(row):
 
 
 def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_bootstrap=2000):
-    """Each simulation setting beside the paper runs of the same grains and mu_pw.
+    """Each simulation setting beside its reference's runs of the same grains and mu_pw.
 
     Parameters
     ----------
@@ -185,14 +188,14 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
     Returns
     -------
     list of dict
-        Per (study, set, convention): ``hypothesis``, ``setting``, ``runs`` ("setting" or "paper"),
-        ``wall_hours`` (the set's simulation cost) and the columns of :func:`_record`; a study
-        whose preset has no finished run is left out.
+        Per (study, set, convention): ``hypothesis``, ``setting``, ``runs`` ("setting" or
+        "reference"), ``reference`` (the reference preset), ``wall_hours`` (the set's simulation
+        cost) and the columns of :func:`_record`; a study whose preset has no finished run is left out.
     """
     processed_dir = Path(processed_dir)
-    paper_rows = read_rows(processed_dir / "paper" / "runs.csv")
     table = []
     for study in studies:
+        reference_rows = read_rows(processed_dir / study.reference / "runs.csv")
         csv_path = processed_dir / study.preset / "runs.csv"
         if not csv_path.exists():
             continue
@@ -200,16 +203,16 @@ def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_b
         if not rows:
             continue
         mu_pw = {row["mu_pw"] for row in rows}
-        reference = [row for row in partition_runs(paper_rows, shape=study.shape,
+        reference = [row for row in partition_runs(reference_rows, shape=study.shape,
                                                    elliptic_factor=study.elliptic_factor)[0]
                      if row["mu_pw"] in mu_pw and row["angle_deg"] == rows[0]["angle_deg"]
                      and row["height"] == rows[0]["height"] and row["gravity"] == rows[0]["gravity"]
                      and row["density"] == rows[0]["density"]]
         for label, chosen, directory in (("setting", rows, processed_dir / study.preset),
-                                         ("paper", reference, processed_dir / "paper")):
+                                         ("reference", reference, processed_dir / study.reference)):
             table += _fits(directory, chosen, conventions, study.shape, floors, n_bootstrap,
                            hypothesis=study.hypothesis, setting=study.setting, runs=label,
-                           elliptic_factor=study.elliptic_factor)
+                           reference=study.reference, elliptic_factor=study.elliptic_factor)
     return table
 
 
@@ -335,21 +338,21 @@ def transient_table(data_dir, *, studies=STUDIES):
 
 def settings_kept(simulation, chosen):
     """The decision rule on the simulation settings of the regular pentagons: each is kept if, under
-    the chosen reading, it scores lower than the paper runs of the same mu_pw.
+    the chosen reading, it scores lower than its reference's runs of the same mu_pw.
 
     Returns
     -------
     list of dict
-        ``setting``, ``score`` (the setting's), ``paper_score``, ``kept``; settings of elongated grains
-        are the grain choice's (:func:`best_grain`), not listed.
+        ``setting``, ``score`` (the setting's), ``reference``, ``reference_score``, ``kept``; settings
+        of elongated grains are the grain choice's (:func:`best_grain`), not listed.
     """
     out = []
     for setting in dict.fromkeys(row["setting"] for row in simulation if row["shape"] == "regular"):
-        scores = {row["runs"]: row["score"] for row in simulation
-                  if row["setting"] == setting and convention_of(row) == chosen}
-        if "setting" in scores and "paper" in scores:
-            out.append({"setting": setting, "score": scores["setting"], "paper_score": scores["paper"],
-                        "kept": bool(scores["setting"] < scores["paper"])})
+        rows = {row["runs"]: row for row in simulation if row["setting"] == setting and convention_of(row) == chosen}
+        if "setting" in rows and "reference" in rows:
+            score, reference_score = rows["setting"]["score"], rows["reference"]["score"]
+            out.append({"setting": setting, "score": score, "reference": rows["reference"]["reference"],
+                        "reference_score": reference_score, "kept": bool(score < reference_score)})
     return out
 
 

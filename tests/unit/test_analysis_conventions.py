@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granular_slip.analysis.attribution import chosen_convention, scatter_floors
+from granular_slip.analysis.attribution import chosen_convention, scatter_floors, settings_kept
 from granular_slip.analysis.conventions import (PACKAGE_CONVENTION, SHEAR_RATES, SLIP_VELOCITIES, WALL_FRICTIONS,
                                                 Convention,
                                                 all_conventions, fit_convention, letter_score, wall_reading)
@@ -153,3 +153,23 @@ def test_scatter_floors_are_the_quick_replicas_sd():
     floors = scatter_floors(PAPER.parent / "quick" / "replicas.json")
     assert set(floors) == {"regular", "elongated"}
     assert 0 < floors["regular"][0] < 0.2 and 0 < floors["regular"][1] < 0.1
+
+
+def test_a_setting_is_kept_when_it_scores_below_its_reference():
+    reading = {"shear_rate": "layers 2-4", "slip_velocity": "base grains", "strain_rate": False,
+               "wall_friction": "base traction"}
+    other = {**reading, "slip_velocity": "first layer"}
+    rows = [
+        {**reading, "shape": "regular", "setting": "H4", "runs": "setting", "reference": "paper", "score": 1.5},
+        {**reading, "shape": "regular", "setting": "H4", "runs": "reference", "reference": "paper", "score": 1.7},
+        {**reading, "shape": "regular", "setting": "H7", "runs": "setting", "reference": "H4 preset", "score": 2.0},
+        {**reading, "shape": "regular", "setting": "H7", "runs": "reference", "reference": "H4 preset", "score": 1.5},
+        # another reading's scores do not count
+        {**other, "shape": "regular", "setting": "H7", "runs": "setting", "reference": "H4 preset", "score": 0.1},
+        # a setting without its reference's fit is not judged
+        {**reading, "shape": "regular", "setting": "H6", "runs": "setting", "reference": "H4 preset", "score": 0.2},
+    ]
+    kept = settings_kept(rows, PACKAGE_CONVENTION)
+    assert [(k["setting"], k["kept"], k["reference"]) for k in kept] == [("H4", True, "paper"),
+                                                                         ("H7", False, "H4 preset")]
+    assert kept[1]["reference_score"] == 1.5 and kept[1]["score"] == 2.0
