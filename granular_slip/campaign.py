@@ -206,10 +206,10 @@ def _convention_base(particles, solver=None):
 
 
 PRESETS["lmgc90-example-numerics"] = Preset(
-    description="regular pentagons at four mu_pw under the numerics of LMGC90's bundled pentagon box "
+    description="regular pentagons at the paper's mu_pw under the numerics of LMGC90's bundled pentagon box "
                 "(dt sqrt(g/d) 0.05, QM/16 at 1.666e-3, at most 1000 sweeps, alert 0.36 d)",
     base=_convention_base({"shape": "regular", "elliptic_factor": 1.0}, LMGC90_EXAMPLE_SOLVER),
-    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+    variations=tuple({"base": {"friction": m}} for m in PAPER_MU_PW),
     max_extensions=1,
 )
 PRESETS["cold-start-at-tilt"] = Preset(
@@ -237,14 +237,16 @@ PRESETS["major-axis-pentagons"] = Preset(
     max_extensions=1,
 )
 #: The letter's conventions as the decision rule of data/README.md chooses them
-#: (data/processed/attribution/decision.json): LMGC90's example numerics, and for the elongated
-#: grains the elliptic factor 1.25 with vertex 0 on the minor axis; the paper campaign's mu_pw series
-#: of both shapes. Its slip laws are read with the chosen reading (v_slip and gamma_dot of the Bagnold
-#: profile fitted to the bulk, at the wall).
+#: (data/processed/attribution/decision.json): LMGC90's example numerics with its contact
+#: configuration, and for the elongated grains the elliptic factor 1.25 with vertex 0 on the minor
+#: axis; the paper campaign's mu_pw series of both shapes. Its slip laws are read with the chosen
+#: reading (v_slip and gamma_dot of the Bagnold profile fitted to the bulk, at the wall).
 PRESETS["letter"] = Preset(
-    description="the letter's conventions as the decision rule chooses them: LMGC90's example numerics, "
-                "regular pentagons and elongated ones of elliptic factor 1.25, the paper's mu_pw series",
-    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0}, LMGC90_EXAMPLE_SOLVER),
+    description="the letter's conventions as the decision rule chooses them: LMGC90's example numerics and "
+                "contact configuration, regular pentagons and elongated ones of elliptic factor 1.25, the "
+                "paper's mu_pw series",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
+                          {**LMGC90_EXAMPLE_SOLVER, "contact_configuration": "predicted"}),
     variations=tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
                      for shape, factor in (("regular", 1.0), ("elongated", 1.25)) for m in PAPER_MU_PW),
     max_extensions=1,

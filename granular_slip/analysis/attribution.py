@@ -66,6 +66,8 @@ STUDIES = (
           reference="lmgc90-example-numerics"),
     Study("H7", "H4 with contacts detected at q + (1 - θ) dt v (LMGC90's configuration)", "predicted-contacts",
           "regular", 1.0, reference="lmgc90-example-numerics"),
+    Study("H4 + H7", "LMGC90's example numerics and contact configuration together", "predicted-contacts",
+          "regular", 1.0),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
