@@ -24,6 +24,8 @@ HSTOP_FROM_FLOW = PROCESSED / hstop_directory(LAUNCH)
 #: A flowing frame of the base case (granular_slip.io.snapshot), written by bench/base_case_snapshot.py.
 SNAPSHOT = PROCESSED / "snapshots" / "base_case_flowing.npz"
 PAPER = ROOT / "paper"
+#: The cross-checks against LMGC90 (bench/lmgc90/).
+LMGC90_RESULTS = ROOT / "bench" / "lmgc90" / "results"
 GENERATED = PAPER / "_generated"
 VARIABLES_JSON = GENERATED / "variables.json"
 TABLE_MD = GENERATED / "table.md"

@@ -5,5 +5,6 @@ chapters:
   - file: results
   - file: comparison
   - file: attribution
+  - file: lmgc90
   - file: runs
   - file: tradeoff

@@ -7,19 +7,16 @@ Each group is one engine or setting, each RUN one realisation of it (a run_lmgc9
 run_granular_slip.py archive, or a complete run file), measured over the window by compare.py's
 ``measure``. For every quantity the table gives each group's mean, the standard deviation between
 its realisations and their number; then, for each group against the first, the difference of the
-means, its standard error sqrt(s1^2/n1 + s2^2/n2) and Welch's t. A difference is resolved when
-|t| exceeds the two-sided 95 % quantile of Student's t at Welch's degrees of freedom; the smallest
-difference the design resolves is that quantile times the standard error. The errors are those of
-the scatter between realisations, not of batches of one run.
+means, its standard error and the smallest difference the design resolves
+(`granular_slip.analysis.realisations`: Welch's test at 95 %). The errors are those of the scatter
+between realisations, not of batches of one run.
 """
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
-import numpy as np
-from scipy import stats
+from granular_slip.analysis.realisations import group, welch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare import _finite, load, measure, window_spec  # noqa: E402
@@ -39,26 +36,6 @@ QUANTITIES = (
 )
 
 
-def group_statistics(values):
-    """(mean, sd, n) of a group's realisations; sd is NaN for one realisation."""
-    values = np.asarray(values, dtype=np.float64)
-    return float(values.mean()), float(values.std(ddof=1)) if values.size > 1 else math.nan, int(values.size)
-
-
-def welch(first, second):
-    """Difference second - first of two groups' means, its standard error, Welch's t, the 95 %
-    two-sided quantile at Welch's degrees of freedom, and whether the difference is resolved."""
-    (m1, s1, n1), (m2, s2, n2) = first, second
-    if n1 < 2 or n2 < 2:
-        return {"difference": m2 - m1, "error": math.nan, "t": math.nan, "quantile": math.nan, "resolved": None}
-    v1, v2 = s1 ** 2 / n1, s2 ** 2 / n2
-    error = math.sqrt(v1 + v2)
-    freedom = (v1 + v2) ** 2 / (v1 ** 2 / (n1 - 1) + v2 ** 2 / (n2 - 1)) if v1 + v2 > 0 else n1 + n2 - 2
-    quantile = float(stats.t.ppf(0.975, freedom))
-    t = (m2 - m1) / error if error > 0 else math.inf
-    return {"difference": m2 - m1, "error": error, "t": t, "quantile": quantile, "resolved": bool(abs(t) > quantile)}
-
-
 def table(groups, measured):
     """Markdown: per quantity each group's mean ± sd (n), then each group's difference from the first."""
     labels = list(groups)
@@ -66,13 +43,12 @@ def table(groups, measured):
     head += [f"{label} − {labels[0]}: difference ± error, resolvable" for label in labels[1:]]
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---|" * (len(head) - 1)]
     for key, name, form in QUANTITIES:
-        summary = {label: group_statistics([r[key] for r in measured[label]]) for label in labels}
-        cells = [f"{form.format(m)} ± {form.format(s)} ({n})" for m, s, n in summary.values()]
+        summary = {label: group([r[key] for r in measured[label]]) for label in labels}
+        cells = [f"{form.format(g.mean)} ± {form.format(g.sd)} ({g.n})" for g in summary.values()]
         for label in labels[1:]:
-            w = welch(summary[labels[0]], summary[label])
-            mark = {True: " **resolved**", False: "", None: ""}[w["resolved"]]
-            cells.append(f"{form.format(w['difference'])} ± {form.format(w['error'])}, "
-                         f"{form.format(w['quantile'] * w['error'])}{mark}")
+            d = welch(summary[labels[0]], summary[label])
+            mark = " **resolved**" if d.resolved else ""
+            cells.append(f"{form.format(d.difference)} ± {form.format(d.error)}, {form.format(d.resolvable)}{mark}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
