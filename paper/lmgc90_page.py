@@ -2,7 +2,7 @@
 
 Reads the realisation comparisons of ``bench/lmgc90/results/`` (``bench/lmgc90/realisations.py
 --json``): for each, every group's mean, the standard deviation between its realisations and their
-number, and each group's difference from the first (LMGC90) by Welch's test
+number, and the difference of every two groups by Welch's test
 (:mod:`granular_slip.analysis.realisations`). Returns Markdown.
 """
 import json
@@ -35,7 +35,7 @@ def _value(value, digits=3):
 
 
 def comparison_markdown(record, title):
-    """One comparison: the groups' statistics, then each group's difference from the first."""
+    """One comparison: the groups' statistics, then the difference of every two groups."""
     start, end = record["window"]
     labels = list(record["groups"])
     stats = {label: {key: group([math.nan if r[key] is None else r[key] for r in record["groups"][label]["realisations"]])
@@ -47,14 +47,14 @@ def comparison_markdown(record, title):
         cells = [f"{_value(stats[label][key].mean)} ± {_value(stats[label][key].sd, 2)} ({stats[label][key].n})"
                  for label in labels]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    lines += ["", f"Differences from {labels[0]}: the difference of the means ± its standard error; the smallest "
+    pairs = [(a, b) for i, a in enumerate(labels) for b in labels[i + 1:]]
+    lines += ["", "Differences between the groups: the difference of the means ± its standard error; the smallest "
               "difference this design resolves (Welch, 95 %); resolved or not.", "",
-              "| quantity | " + " | ".join(f"{label} − {labels[0]}" for label in labels[1:]) + " |",
-              "|---|" + "---|" * (len(labels) - 1)]
+              "| quantity | " + " | ".join(f"{b} − {a}" for a, b in pairs) + " |", "|---|" + "---|" * len(pairs)]
     for key, name in QUANTITIES:
         cells = []
-        for label in labels[1:]:
-            d = welch(stats[labels[0]][key], stats[label][key])
+        for a, b in pairs:
+            d = welch(stats[a][key], stats[b][key])
             verdict = {True: "**resolved**", False: "not resolved", None: "no scatter to test"}[d.resolved]
             cells.append(f"{_value(d.difference)} ± {_value(d.error, 2)}; {_value(d.resolvable, 2)}; {verdict}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")

@@ -194,3 +194,11 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         "fig1_hstop_shapes.vtu", "fig1_hstop_points.vtu", "fig2_stress_ratios.vtm", "fig3_profiles.vtm",
         "fig4_master_curve.vtu", "base_case_flowing/run.pvd")} <= named
     assert all((ROOT / name).exists() for name in named), sorted(name for name in named if not (ROOT / name).exists())
+    # the page 'Against LMGC90': every group's mean v_x from its realisations, recomputed
+    from granular_slip.analysis.realisations import group
+    lmgc90 = _text(html / "lmgc90.html")
+    for path in sorted(paths.LMGC90_RESULTS.glob("*_realisations.json")):
+        record = json.loads(path.read_text())
+        for label, entry in record["groups"].items():
+            g = group([r["mean_velocity"] for r in entry["realisations"]])
+            assert label in lmgc90 and f"{number(g.mean)} ± " in lmgc90 and f"({g.n})" in lmgc90
