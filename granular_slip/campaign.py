@@ -228,6 +228,14 @@ PRESETS["predicted-contacts"] = Preset(
     variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
+PRESETS["cold-start-predicted-contacts"] = Preset(
+    description="the runs of lmgc90-example-numerics with both the flow started from zero impulses and "
+                "contacts at LMGC90's configuration",
+    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
+                          {**LMGC90_EXAMPLE_SOLVER, "start_at_tilt": "cold", "contact_configuration": "predicted"}),
+    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
 PRESETS["major-axis-pentagons"] = Preset(
     description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
                 "factors 1.25 and 1.5, four mu_pw",

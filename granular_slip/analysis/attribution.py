@@ -68,6 +68,8 @@ STUDIES = (
           "regular", 1.0, reference="lmgc90-example-numerics"),
     Study("H4 + H7", "LMGC90's example numerics and contact configuration together", "predicted-contacts",
           "regular", 1.0),
+    Study("H4 + H6 + H7", "LMGC90's example numerics and contact configuration, the flow started cold",
+          "cold-start-predicted-contacts", "regular", 1.0),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
