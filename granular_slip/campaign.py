@@ -212,30 +212,25 @@ PRESETS["lmgc90-example-numerics"] = Preset(
     variations=tuple({"base": {"friction": m}} for m in PAPER_MU_PW),
     max_extensions=1,
 )
-PRESETS["cold-start-at-tilt"] = Preset(
-    description="the runs of lmgc90-example-numerics with the flow's first solve from zero impulses, as an "
-                "engine restarted from a deposit's positions and velocities alone",
-    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
-                          {**LMGC90_EXAMPLE_SOLVER, "start_at_tilt": "cold"}),
-    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
-    max_extensions=1,
-)
-PRESETS["predicted-contacts"] = Preset(
-    description="the runs of lmgc90-example-numerics with contacts detected at q + (1 - theta) dt v, "
-                "LMGC90's configuration",
-    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
-                          {**LMGC90_EXAMPLE_SOLVER, "contact_configuration": "predicted"}),
-    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
-    max_extensions=1,
-)
-PRESETS["cold-start-predicted-contacts"] = Preset(
-    description="the runs of lmgc90-example-numerics with both the flow started from zero impulses and "
-                "contacts at LMGC90's configuration",
-    base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
-                          {**LMGC90_EXAMPLE_SOLVER, "start_at_tilt": "cold", "contact_configuration": "predicted"}),
-    variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
-    max_extensions=1,
-)
+
+
+def _lmgc90_variant(description, solver):
+    """The regular runs of lmgc90-example-numerics at CONVENTION_MU_PW with other [solver] keys."""
+    return Preset(description="the runs of lmgc90-example-numerics with " + description,
+                  base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
+                                        {**LMGC90_EXAMPLE_SOLVER, **solver}),
+                  variations=tuple({"base": {"friction": m}} for m in CONVENTION_MU_PW),
+                  max_extensions=1)
+
+
+PRESETS["cold-start-at-tilt"] = _lmgc90_variant(
+    "the flow's first solve from zero impulses, as an engine restarted from a deposit's positions and "
+    "velocities alone", {"start_at_tilt": "cold"})
+PRESETS["predicted-contacts"] = _lmgc90_variant(
+    "contacts detected at q + (1 - theta) dt v, LMGC90's configuration", {"contact_configuration": "predicted"})
+PRESETS["cold-start-predicted-contacts"] = _lmgc90_variant(
+    "both the flow started from zero impulses and contacts at LMGC90's configuration",
+    {"start_at_tilt": "cold", "contact_configuration": "predicted"})
 PRESETS["major-axis-pentagons"] = Preset(
     description="elongated pentagons with vertex 0 on the major axis (LMGC90's rigidOvoidPolygon), elliptic "
                 "factors 1.25 and 1.5, four mu_pw",

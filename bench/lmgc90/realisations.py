@@ -19,21 +19,12 @@ from pathlib import Path
 from granular_slip.analysis.realisations import group, welch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from compare import _finite, load, measure, window_spec  # noqa: E402
+from compare import ROWS, _finite, load, measure, window_spec  # noqa: E402
 
-#: (key, label, format) of the compared quantities.
-QUANTITIES = (
-    ("mean_velocity", "mean vx [m/s]", "{:.4f}"),
-    ("v_slip", "v_slip [m/s]", "{:.4f}"),
-    ("omega_base", "ω of base grains [rad/s]", "{:.2f}"),
-    ("gamma_dot_wall", "γ̇_w [1/s]", "{:.2f}"),
-    ("mu_w", "μ_w", "{:.4f}"),
-    ("rolling_over_sliding", "v_rolling/v_sliding", "{:.3f}"),
-    ("slip_number", "slip number v_slip/(γ̇_w d)", "{:.3f}"),
-    ("slip_number_bagnold", "slip number, Bagnold at the wall", "{:.3f}"),
-    ("wall_points_per_grain", "base contact points per grain", "{:.3f}"),
-    ("sweeps_per_step", "sweeps per step", "{:.1f}"),
-)
+#: The compared quantities: compare.py's rows of one value per realisation, (key, label, format).
+QUANTITIES = tuple(row for row in ROWS if row[0] in {
+    "mean_velocity", "v_slip", "omega_base", "gamma_dot_wall", "mu_w", "rolling_over_sliding", "slip_number",
+    "slip_number_bagnold", "wall_points_per_grain", "sweeps_per_step"})
 
 
 def table(groups, measured):

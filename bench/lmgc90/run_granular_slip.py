@@ -97,14 +97,14 @@ class Recorder:
         self._interval_contacts = (0, 0)
 
     def after_step(self, report, seconds):
-        frame = self.sim.frame()
-        base = frame.contact_bodies[:, 0] == -1
-        normals, impulses = frame.contact_normals[base], frame.contact_impulses[base]
+        contacts = self.sim.contacts   # the step's own arrays, not a Frame's copies of the whole state
+        base = contacts.bodies[:, 0] == -1
+        normals, impulses = contacts.normals[base], self.sim.impulses[base]
         tangents = np.column_stack((-normals[:, 1], normals[:, 0]))
         forces = (impulses[:, :1] * normals + impulses[:, 1:] * tangents) / self.dt
         self._interval_force += forces.sum(axis=0)
         self._interval_steps.append((report.iterations, int(report.converged), seconds))
-        self._interval_contacts = (frame.contact_bodies.shape[0], int(np.count_nonzero(base)))
+        self._interval_contacts = (contacts.n_contacts, int(np.count_nonzero(base)))
         self.steps["sweeps"].append(report.iterations)
         self.steps["converged"].append(int(report.converged))
         self.steps["seconds"].append(seconds)
