@@ -38,7 +38,7 @@ HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
 C_SWEEP = HERE.parent.parent / "shared" / "bench" / "nsgs_sweep_limit.c"
 ANGLE = 29.0
-LENGTH = {1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
+LENGTH = {407: 20, 1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
 
 _CAP = dict(tolerance=1e-4, max_iterations=20000)
 _PLAIN = dict(_CAP, skip_zero=False, check_interval=1)
@@ -58,6 +58,14 @@ VARIANTS = {
     "plain_sor_1.2": SolverSettings(**_PLAIN, relaxation=1.2),
     "plain_skip_zero": SolverSettings(**dict(_PLAIN, skip_zero=True)),
     "plain_check_every_10": SolverSettings(**dict(_PLAIN, check_interval=10)),
+    # Anderson extrapolation between sweeps (memory, sweeps between extrapolations)
+    "anderson_2": SolverSettings(**_CAP, anderson_memory=2),
+    "anderson_3": SolverSettings(**_CAP, anderson_memory=3),
+    "anderson_5": SolverSettings(**_CAP, anderson_memory=5),
+    "anderson_3_period_2": SolverSettings(**_CAP, anderson_memory=3, anderson_period=2),
+    "anderson_2_period_3": SolverSettings(**_CAP, anderson_memory=2, anderson_period=3),
+    "anderson_3_period_2_check_every_5": SolverSettings(**_CAP, anderson_memory=3, anderson_period=2,
+                                                         check_interval=5),
 }
 
 

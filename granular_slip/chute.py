@@ -79,13 +79,15 @@ def chute_simulation(config, solver=None):
     ----------
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
-        Overrides the config's [solver] tolerance, cap and criterion; the alert distance, the
-        runaway guard and the contact configuration are the config's (``solver.alert_scaled``,
-        ``solver.max_displacement``, ``solver.contact_configuration``).
+        Overrides the config's [solver] tolerance, cap, criterion and Anderson extrapolation;
+        the alert distance, the runaway guard and the contact configuration are the config's
+        (``solver.alert_scaled``, ``solver.max_displacement``, ``solver.contact_configuration``).
     """
     if solver is None:
-        solver = SolverSettings(tolerance=config.solver.tolerance, max_iterations=config.solver.max_iterations,
-                                criterion=config.solver.criterion)
+        numerics = config.solver
+        solver = SolverSettings(tolerance=numerics.tolerance, max_iterations=numerics.max_iterations,
+                                criterion=numerics.criterion, anderson_memory=numerics.anderson_memory or 0,
+                                anderson_period=numerics.anderson_period or 1)
     scene = chute_scene(config)
     options = {}
     if config.solver.alert_scaled is not None:

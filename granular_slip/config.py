@@ -265,6 +265,11 @@ class SolverSection(_Section):
         The first solve of the flow: "warm" starts from the deposit's last contact impulses,
         "cold" from zero, as an engine restarted from the deposit's positions and velocities
         alone; None (the default): "warm". Below a tight tolerance the two flows differ.
+    anderson_memory : int or None
+        Anderson extrapolation of the Gauss-Seidel impulses over this many past differences,
+        >= 0 (``SolverSettings.anderson_memory``); None (the default) or 0: plain Gauss-Seidel.
+    anderson_period : int or None
+        Sweeps between two extrapolations, >= 1; None (the default): 1.
     """
 
     section: ClassVar[str] = "solver"
@@ -278,6 +283,8 @@ class SolverSection(_Section):
     max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
     contact_configuration: str | None = _choice(None, "start", "predicted", optional=True)
     start_at_tilt: str | None = _choice(None, "warm", "cold", optional=True)
+    anderson_memory: int | None = _integer(None, ge=0, optional=True)
+    anderson_period: int | None = _integer(None, ge=1, optional=True)
 
     def __post_init__(self):
         if self.dt is not None and self.dt_scaled is not None:

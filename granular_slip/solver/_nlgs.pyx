@@ -1,6 +1,8 @@
 # Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
 # velocity form: body velocities always include every current impulse.
 from libc.math cimport fabs, sqrt
+import numpy as np
+
 from granular_slip._typedefs cimport float64_t, int64_t
 
 # columns of one packed contact row (one cache line pair per contact)
@@ -185,6 +187,306 @@ cdef float64_t _QM16_MAX_FACTOR = 16.666
 QM16_MAX_FACTOR = _QM16_MAX_FACTOR
 
 
+cdef struct SweepSums:
+    # convergence sums of one sweep (see ``solve``)
+    float64_t dvdv
+    float64_t dvdvrr
+    float64_t max_dvdv
+    float64_t max_dvdvrr
+    float64_t wrwr
+    float64_t wrr
+    float64_t n_active
+
+
+cdef Py_ssize_t _sweep(
+    float64_t[:, ::1] rows, const int64_t[:, ::1] pair, float64_t[:, ::1] velocities,
+    const float64_t[:, ::1] inverse_mass, const int64_t[::1] order, bint reverse, bint full,
+    bint skip_zero, bint checking, float64_t relaxation, Py_ssize_t sweep, SweepSums* sums,
+) noexcept nogil:
+    """One Gauss-Seidel sweep; returns the contact updates done, fills ``sums`` when checking."""
+    cdef Py_ssize_t m = rows.shape[0], s, k, i, j, updates = 0
+    cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
+    cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
+    sums.dvdv = 0.0
+    sums.dvdvrr = 0.0
+    sums.max_dvdv = 0.0
+    sums.max_dvdvrr = 0.0
+    sums.wrwr = 0.0
+    sums.wrr = 0.0
+    sums.n_active = 0.0
+    for s in range(m):
+        k = order[m - 1 - s] if reverse else order[s]
+        if rows[k, ACTIVE] == 0.0:
+            continue
+        if not full and rows[k, SKIP_UNTIL] > sweep:
+            continue
+        updates += 1
+        i = pair[k, 0]
+        j = pair[k, 1]
+        nx = rows[k, NX]
+        ny = rows[k, NY]
+        dvx = velocities[j, 0] - velocities[i, 0]
+        dvy = velocities[j, 1] - velocities[i, 1]
+        un = (nx * dvx + ny * dvy + rows[k, AJ] * velocities[j, 2]
+              - rows[k, AI] * velocities[i, 2] + rows[k, CN])
+        ut = (-ny * dvx + nx * dvy + rows[k, BJ] * velocities[j, 2]
+              - rows[k, BI] * velocities[i, 2])
+        wnn = rows[k, WNN]
+        wnt = rows[k, WNT]
+        wtt = rows[k, WTT]
+        rn0 = rows[k, RN]
+        rt0 = rows[k, RT]
+        fn = un - wnn * rn0 - wnt * rt0
+        ft = ut - wnt * rn0 - wtt * rt0
+        mu = rows[k, MU]
+        _coulomb(wnn, wnt, wtt, fn, ft, mu, &rn, &rt)
+        if relaxation != 1.0:
+            # relaxed step, projected back on the Coulomb cone
+            rn = relaxation * rn + (1.0 - relaxation) * rn0
+            rt = relaxation * rt + (1.0 - relaxation) * rt0
+            if rn < 0.0:
+                rn = 0.0
+            if rt > mu * rn:
+                rt = mu * rn
+            elif rt < -mu * rn:
+                rt = -mu * rn
+        dn = rn - rn0
+        dt = rt - rt0
+        if dn != 0.0 or dt != 0.0:
+            rows[k, RN] = rn
+            rows[k, RT] = rt
+            _apply(rows, k, i, j, velocities, inverse_mass, dn, dt)
+        if skip_zero:
+            if rn == 0.0 and rt == 0.0:
+                rows[k, SKIP_COUNT] += 1.0
+                rows[k, SKIP_UNTIL] = sweep + 1 + rows[k, SKIP_COUNT]
+            else:
+                rows[k, SKIP_COUNT] = 0.0
+        if not checking:
+            continue
+        # convergence sums
+        ren = 0.5 * (rn + rn0)
+        ret = 0.5 * (rt + rt0)
+        if ren == 0.0 and ret == 0.0:
+            continue
+        sums.n_active += 1.0
+        dvn = wnn * dn + wnt * dt
+        dvt = wnt * dn + wtt * dt
+        dvdv = dvn * dvn + dvt * dvt
+        rr = ren * ren + ret * ret
+        sums.dvdv += dvdv
+        sums.dvdvrr += dvdv * rr
+        if dvdv > sums.max_dvdv:
+            sums.max_dvdv = dvdv
+        if dvdv * rr > sums.max_dvdvrr:
+            sums.max_dvdvrr = dvdv * rr
+        # |W r|^2 and r.W r averaged over the impulses before and after
+        wrn = wnn * rn0 + wnt * rt0
+        wrt = wnt * rn0 + wtt * rt0
+        sums.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+        sums.wrr += 0.5 * (wrn * rn0 + wrt * rt0)
+        wrn = wnn * rn + wnt * rt
+        wrt = wnt * rn + wtt * rt
+        sums.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+        sums.wrr += 0.5 * (wrn * rn + wrt * rt)
+    return updates
+
+
+# relative Tikhonov weight of Anderson's least-squares problem
+cdef float64_t _ANDERSON_REGULARIZATION = 1e-10
+
+
+cdef class Anderson:
+    """Anderson extrapolation of the impulses between Gauss-Seidel sweeps.
+
+    With x_k the impulses a sweep starts from and g_k = GS(x_k) those it ends
+    with, f_k = g_k - x_k, the next sweep starts from
+
+        x_{k+1} = g_k - sum_c gamma_c (g_{c+1} - g_c),
+        gamma = argmin |f_k - sum_c gamma_c (f_{c+1} - f_c)|,
+
+    over the last ``memory`` differences, projected back on the Coulomb cones;
+    with ``period`` p > 1, GS is p sweeps (the extrapolation comes every p-th sweep).
+    Safeguard: when |f_k| exceeds |f_{k-1}| the differences are dropped and the
+    next sweep starts from g_k (restarted Anderson; the active set of the
+    Coulomb law changes under the extrapolation and can stall it otherwise).
+    The body velocities are affine in the impulses, so they are mixed with the
+    same weights and corrected for the projection: they keep including every
+    impulse exactly.
+
+    Parameters
+    ----------
+    memory : int
+        Differences kept, >= 1.
+    n_contacts, n_velocity_rows : int
+        Rows of the contact table and of the velocity array.
+    period : int
+        Sweeps between extrapolations, >= 1.
+    """
+
+    cdef Py_ssize_t memory, count, head, n, nv, period, sweeps
+    cdef bint started
+    cdef float64_t f_norm2_last
+    cdef float64_t[::1] x, f_last, g_last, gamma, rhs
+    cdef float64_t[:, ::1] v_last, d_f, d_g, gram, factor
+    cdef float64_t[:, :, ::1] d_v
+
+    def __init__(self, Py_ssize_t memory, Py_ssize_t n_contacts, Py_ssize_t n_velocity_rows,
+                 Py_ssize_t period=1):
+        self.memory = memory
+        self.period = period
+        self.sweeps = 0
+        self.n = 2 * n_contacts
+        self.nv = n_velocity_rows
+        self.x = np.empty(self.n)
+        self.f_last = np.empty(self.n)
+        self.g_last = np.empty(self.n)
+        self.v_last = np.empty((self.nv, 3))
+        self.d_f = np.empty((memory, self.n))
+        self.d_g = np.empty((memory, self.n))
+        self.d_v = np.empty((memory, self.nv, 3))
+        self.gram = np.zeros((memory, memory))
+        self.factor = np.zeros((memory, memory))
+        self.gamma = np.zeros(memory)
+        self.rhs = np.zeros(memory)
+        self.count = 0
+        self.head = 0
+        self.started = False
+
+    cdef void begin(self, const float64_t[:, ::1] rows) noexcept nogil:
+        """Record the impulses the first sweep starts from."""
+        cdef Py_ssize_t k
+        for k in range(rows.shape[0]):
+            self.x[2 * k] = rows[k, RN]
+            self.x[2 * k + 1] = rows[k, RT]
+        self.count = 0
+        self.head = 0
+        self.started = False
+        self.sweeps = 0
+        self.f_norm2_last = 0.0
+
+    cdef bint _solve_gamma(self) noexcept nogil:
+        """gamma of the regularized normal equations by Cholesky; False if not positive."""
+        cdef Py_ssize_t a, b, c, h = self.count
+        cdef float64_t total, trace = 0.0
+        for a in range(h):
+            trace += self.gram[a, a]
+        if trace <= 0.0:
+            return False
+        for a in range(h):
+            for b in range(a + 1):
+                total = self.gram[a, b]
+                if a == b:
+                    total += _ANDERSON_REGULARIZATION * trace
+                for c in range(b):
+                    total -= self.factor[a, c] * self.factor[b, c]
+                if a == b:
+                    if total <= 0.0:
+                        return False
+                    self.factor[a, a] = sqrt(total)
+                else:
+                    self.factor[a, b] = total / self.factor[b, b]
+        for a in range(h):
+            total = self.rhs[a]
+            for c in range(a):
+                total -= self.factor[a, c] * self.gamma[c]
+            self.gamma[a] = total / self.factor[a, a]
+        for a in range(h - 1, -1, -1):
+            total = self.gamma[a]
+            for c in range(a + 1, h):
+                total -= self.factor[c, a] * self.gamma[c]
+            self.gamma[a] = total / self.factor[a, a]
+        return True
+
+    cdef void step(
+        self, float64_t[:, ::1] rows, const int64_t[:, ::1] pair, float64_t[:, ::1] velocities,
+        const float64_t[:, ::1] inverse_mass,
+    ) noexcept nogil:
+        """After a sweep: store its differences and move ``rows`` and ``velocities`` to the
+        extrapolated iterate."""
+        cdef Py_ssize_t k, c, a, col, n = self.n, nv = self.nv, m = rows.shape[0]
+        cdef float64_t g, f, df, dot_new, dot_f, rn, rt, rn_p, rt_p, mu, f_norm2 = 0.0
+        cdef bint grew
+        self.sweeps += 1
+        if self.sweeps % self.period != 0:
+            return
+        col = self.head
+        for k in range(m):
+            for c in range(2):
+                g = rows[k, RN + c]
+                f = g - self.x[2 * k + c]
+                if self.started:
+                    self.d_f[col, 2 * k + c] = f - self.f_last[2 * k + c]
+                    self.d_g[col, 2 * k + c] = g - self.g_last[2 * k + c]
+                self.f_last[2 * k + c] = f
+                self.g_last[2 * k + c] = g
+                f_norm2 += f * f
+        for k in range(nv):
+            for c in range(3):
+                if self.started:
+                    self.d_v[col, k, c] = velocities[k, c] - self.v_last[k, c]
+                self.v_last[k, c] = velocities[k, c]
+        grew = self.started and f_norm2 > self.f_norm2_last
+        self.f_norm2_last = f_norm2
+        if not self.started or grew:
+            # first sweep, or the residual grew: no differences yet, go on from g_k
+            self.started = True
+            self.count = 0
+            self.head = 0
+            for a in range(n):
+                self.x[a] = self.g_last[a]
+            return
+        if self.count < self.memory:
+            self.count += 1
+        self.head = (self.head + 1) % self.memory
+        # the new column's products with every kept column, and the right-hand side
+        for a in range(self.count):
+            dot_new = 0.0
+            dot_f = 0.0
+            for k in range(n):
+                df = self.d_f[a, k]
+                dot_new += df * self.d_f[col, k]
+                dot_f += df * self.f_last[k]
+            self.gram[a, col] = dot_new
+            self.gram[col, a] = dot_new
+            self.rhs[a] = dot_f
+        if not self._solve_gamma():
+            # degenerate differences: forget them and go on from the sweep's result
+            self.count = 0
+            self.head = 0
+            for a in range(n):
+                self.x[a] = self.g_last[a]
+            return
+        for k in range(n):
+            g = self.g_last[k]
+            for a in range(self.count):
+                g -= self.gamma[a] * self.d_g[a, k]
+            self.x[k] = g
+        for k in range(nv):
+            for c in range(3):
+                g = self.v_last[k, c]
+                for a in range(self.count):
+                    g -= self.gamma[a] * self.d_v[a, k, c]
+                velocities[k, c] = g
+        # back on the cones; the velocities follow the projection
+        for k in range(m):
+            rn = self.x[2 * k]
+            rt = self.x[2 * k + 1]
+            mu = rows[k, MU]
+            rn_p = rn if rn > 0.0 else 0.0
+            rt_p = rt
+            if rt_p > mu * rn_p:
+                rt_p = mu * rn_p
+            elif rt_p < -mu * rn_p:
+                rt_p = -mu * rn_p
+            if rn_p != rn or rt_p != rt:
+                _apply(rows, k, pair[k, 0], pair[k, 1], velocities, inverse_mass, rn_p - rn, rt_p - rt)
+                self.x[2 * k] = rn_p
+                self.x[2 * k + 1] = rt_p
+            rows[k, RN] = rn_p
+            rows[k, RT] = rt_p
+
+
 def solve(
     float64_t[:, ::1] rows,                # INOUT (n_contacts, N_COLUMNS): impulses
     const int64_t[:, ::1] pair,            # IN (n_contacts, 2)
@@ -197,6 +499,7 @@ def solve(
     bint skip_zero,                        # IN visit zero-impulse contacts less and less often
     Py_ssize_t check_interval,             # IN evaluate the norms every this many sweeps, >= 1
     float64_t[::1] norms,                  # OUT (2,) the two norms of the last checked sweep
+    Anderson anderson=None,                # IN extrapolate the impulses between sweeps
 ):
     """Gauss-Seidel sweeps until converged or ``max_iterations``.
 
@@ -225,126 +528,52 @@ def solve(
     equilibrium stops at once), then only on every check_interval-th sweep
     (and on the sweep after a skipping sweep met the tolerance), at the price
     of up to check_interval - 1 extra sweeps.
+
+    With ``anderson``, every sweep that does not stop is followed by its
+    extrapolation (see `Anderson`): the stop test still judges each sweep's own
+    updates, so a converged step meets the same criterion. Skipping is then off
+    (a skipped contact's zero update would enter the extrapolation as converged).
     """
-    cdef Py_ssize_t m = rows.shape[0], sweep = 0, s, k, i, j
-    cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
-    cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
-    cdef float64_t sum_dvdv, sum_dvdvrr, max_dvdv, max_dvdvrr, sum_wrwr, sum_wrr, n_active
+    cdef Py_ssize_t sweep = 0, updates = 0
     cdef float64_t first = 0.0, second = 0.0
     cdef bint converged = False, full = True, checking, peaks_met = True
-    cdef Py_ssize_t updates = 0
+    cdef SweepSums sums
+    cdef bint accelerated = anderson is not None
+    skip_zero = skip_zero and not accelerated
     with nogil:
+        if accelerated:
+            anderson.begin(rows)
         for sweep in range(max_iterations):
             checking = (sweep < check_interval or (sweep + 1) % check_interval == 0
                         or (full and skip_zero) or sweep + 1 == max_iterations)
-            sum_dvdv = 0.0
-            sum_dvdvrr = 0.0
-            max_dvdv = 0.0
-            max_dvdvrr = 0.0
-            sum_wrwr = 0.0
-            sum_wrr = 0.0
-            n_active = 0.0
-            for s in range(m):
-                if symmetric and sweep % 2 == 1:
-                    k = order[m - 1 - s]
+            updates += _sweep(rows, pair, velocities, inverse_mass, order, symmetric and sweep % 2 == 1,
+                              full, skip_zero, checking, relaxation, sweep, &sums)
+            if checking:
+                if sums.n_active == 0.0:
+                    first = 0.0
+                    second = 0.0
+                    peaks_met = True
+                elif criterion == 1:
+                    first = sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
+                    second = sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
+                    peaks_met = True
                 else:
-                    k = order[s]
-                if rows[k, ACTIVE] == 0.0:
-                    continue
-                if not full and rows[k, SKIP_UNTIL] > sweep:
-                    continue
-                updates += 1
-                i = pair[k, 0]
-                j = pair[k, 1]
-                nx = rows[k, NX]
-                ny = rows[k, NY]
-                dvx = velocities[j, 0] - velocities[i, 0]
-                dvy = velocities[j, 1] - velocities[i, 1]
-                un = (nx * dvx + ny * dvy + rows[k, AJ] * velocities[j, 2]
-                      - rows[k, AI] * velocities[i, 2] + rows[k, CN])
-                ut = (-ny * dvx + nx * dvy + rows[k, BJ] * velocities[j, 2]
-                      - rows[k, BI] * velocities[i, 2])
-                wnn = rows[k, WNN]
-                wnt = rows[k, WNT]
-                wtt = rows[k, WTT]
-                rn0 = rows[k, RN]
-                rt0 = rows[k, RT]
-                fn = un - wnn * rn0 - wnt * rt0
-                ft = ut - wnt * rn0 - wtt * rt0
-                mu = rows[k, MU]
-                _coulomb(wnn, wnt, wtt, fn, ft, mu, &rn, &rt)
-                if relaxation != 1.0:
-                    # relaxed step, projected back on the Coulomb cone
-                    rn = relaxation * rn + (1.0 - relaxation) * rn0
-                    rt = relaxation * rt + (1.0 - relaxation) * rt0
-                    if rn < 0.0:
-                        rn = 0.0
-                    if rt > mu * rn:
-                        rt = mu * rn
-                    elif rt < -mu * rn:
-                        rt = -mu * rn
-                dn = rn - rn0
-                dt = rt - rt0
-                if dn != 0.0 or dt != 0.0:
-                    rows[k, RN] = rn
-                    rows[k, RT] = rt
-                    _apply(rows, k, i, j, velocities, inverse_mass, dn, dt)
-                if skip_zero:
-                    if rn == 0.0 and rt == 0.0:
-                        rows[k, SKIP_COUNT] += 1.0
-                        rows[k, SKIP_UNTIL] = sweep + 1 + rows[k, SKIP_COUNT]
-                    else:
-                        rows[k, SKIP_COUNT] = 0.0
-                if not checking:
-                    continue
-                # convergence sums
-                ren = 0.5 * (rn + rn0)
-                ret = 0.5 * (rt + rt0)
-                if ren == 0.0 and ret == 0.0:
-                    continue
-                n_active += 1.0
-                dvn = wnn * dn + wnt * dt
-                dvt = wnt * dn + wtt * dt
-                dvdv = dvn * dvn + dvt * dvt
-                rr = ren * ren + ret * ret
-                sum_dvdv += dvdv
-                sum_dvdvrr += dvdv * rr
-                if dvdv > max_dvdv:
-                    max_dvdv = dvdv
-                if dvdv * rr > max_dvdvrr:
-                    max_dvdvrr = dvdv * rr
-                # |W r|^2 and r.W r averaged over the impulses before and after
-                wrn = wnn * rn0 + wnt * rt0
-                wrt = wnt * rn0 + wtt * rt0
-                sum_wrwr += 0.5 * (wrn * wrn + wrt * wrt)
-                sum_wrr += 0.5 * (wrn * rn0 + wrt * rt0)
-                wrn = wnn * rn + wnt * rt
-                wrt = wnt * rn + wtt * rt
-                sum_wrwr += 0.5 * (wrn * wrn + wrt * wrt)
-                sum_wrr += 0.5 * (wrn * rn + wrt * rt)
-            if not checking:
-                continue
-            if n_active == 0.0:
-                first = 0.0
-                second = 0.0
-                peaks_met = True
-            elif criterion == 1:
-                first = sqrt(max_dvdv) / sqrt(sum_wrwr / n_active)
-                second = sqrt(max_dvdvrr) / (sum_wrr / n_active)
-                peaks_met = True
-            else:
-                first = sqrt(sum_dvdv / sum_wrwr)
-                second = sqrt(n_active * sum_dvdvrr) / sum_wrr
-                peaks_met = (criterion == 0
-                             or (sqrt(max_dvdv) / sqrt(sum_wrwr / n_active) < _QM16_MAX_FACTOR * tolerance
-                                 and sqrt(max_dvdvrr) / (sum_wrr / n_active) < _QM16_MAX_FACTOR * tolerance))
-            if first < tolerance and second < tolerance and peaks_met:
-                if full:
-                    converged = True
-                    break
-                full = True
-            else:
-                full = not skip_zero
+                    first = sqrt(sums.dvdv / sums.wrwr)
+                    second = sqrt(sums.n_active * sums.dvdvrr) / sums.wrr
+                    peaks_met = (criterion == 0
+                                 or (sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
+                                     < _QM16_MAX_FACTOR * tolerance
+                                     and sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
+                                     < _QM16_MAX_FACTOR * tolerance))
+                if first < tolerance and second < tolerance and peaks_met:
+                    if full:
+                        converged = True
+                        break
+                    full = True
+                else:
+                    full = not skip_zero
+            if accelerated and sweep + 1 < max_iterations:
+                anderson.step(rows, pair, velocities, inverse_mass)
     norms[0] = first
     norms[1] = second
     return sweep + 1, converged, updates

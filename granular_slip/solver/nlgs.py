@@ -40,9 +40,15 @@ class SolverSettings:
         Start each step from the previous step's impulses of the same contacts.
     skip_zero : bool
         Visit contacts whose impulse stays zero less and less often; convergence
-        is still judged on a sweep over every contact.
+        is still judged on a sweep over every contact. Plain sweeps only: with
+        Anderson extrapolation every sweep visits every contact.
     check_interval : int
         Evaluate the convergence norms every this many sweeps, >= 1.
+    anderson_memory : int
+        Anderson extrapolation of the impulses between sweeps over this many past
+        differences, >= 0; 0 runs plain Gauss-Seidel (see ``_nlgs.Anderson``).
+    anderson_period : int
+        Sweeps between two extrapolations, >= 1.
     """
 
     tolerance: float = 1e-4
@@ -54,6 +60,8 @@ class SolverSettings:
     warm_start: bool = True
     skip_zero: bool = True
     check_interval: int = 10
+    anderson_memory: int = 0
+    anderson_period: int = 1
 
     def __post_init__(self):
         check_range("tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True)
@@ -62,6 +70,8 @@ class SolverSettings:
         check_choice("sweep_order", self.sweep_order, SWEEP_ORDERS)
         check_range("relaxation", self.relaxation, low=0.0, high=2.0, low_open=True, high_open=True)
         check_integer("check_interval", self.check_interval, low=1)
+        check_integer("anderson_memory", self.anderson_memory, low=0)
+        check_integer("anderson_period", self.anderson_period, low=1)
 
 
 @dataclass(frozen=True)
@@ -136,11 +146,15 @@ class GaussSeidel:
         rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = self._warm_start(contacts.keys)
         self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
         _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
+        settings = self.settings
+        anderson = None
+        if settings.anderson_memory > 0:
+            anderson = _nlgs.Anderson(settings.anderson_memory, m, velocities.shape[0], settings.anderson_period)
         iterations, converged, updates = _nlgs.solve(
             rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64),
-            self.settings.symmetric, self.settings.tolerance, self.settings.max_iterations,
-            self._criterion, self.settings.relaxation, self.settings.skip_zero,
-            self.settings.check_interval, self._norms)
+            settings.symmetric, settings.tolerance, settings.max_iterations,
+            self._criterion, settings.relaxation, settings.skip_zero,
+            settings.check_interval, self._norms, anderson)
         return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged),
                            updates=updates)
 

@@ -128,3 +128,65 @@ def _local_reference(W, f, mu):
         if name in cases:
             return cases[name]
     return np.array([-f[0] / W[0, 0], 0.0])
+
+
+def anderson_gauss_seidel(bodies, normals, arms, offsets_cn, friction, velocities, inverse_mass, impulses, order,
+                          n_sweeps, memory, period=1):
+    """Plain NumPy restarted Anderson extrapolation of forward Gauss-Seidel sweeps (oracle of
+    ``_nlgs.solve`` with an ``_nlgs.Anderson``, without its stop test).
+
+    Every ``period`` sweeps, with x the impulses the sweeps started from, g their result and
+    f = g - x: if |f| grew since the last extrapolation the history restarts from (x, g);
+    otherwise x <- g - dG gamma with gamma the least-squares solution of dF gamma = f
+    (normal equations, Tikhonov weight 1e-10 of their trace) over the last ``memory``
+    differences dF, dG of the history, clipped to r_n >= 0, |r_t| <= mu r_n. The velocities
+    are recomputed from the impulses.
+
+    Parameters
+    ----------
+    As :func:`gauss_seidel` (``velocities`` and ``impulses`` updated in place), and
+    memory : int
+        Differences kept, >= 1.
+    period : int
+        Sweeps between two extrapolations, >= 1.
+    """
+    minv = [np.diag([im, im, iI]) for im, iI in inverse_mass]
+    ops = [contact_operator(normals[k], arms[k, 0], arms[k, 1]) for k in range(len(bodies))]
+    base = velocities.copy()
+    for k, (i, j) in enumerate(bodies):
+        base[j] -= minv[j] @ ops[k][1].T @ impulses[k]
+        base[i] += minv[i] @ ops[k][0].T @ impulses[k]
+
+    def velocities_of(r):
+        v = base.copy()
+        for k, (i, j) in enumerate(bodies):
+            v[j] += minv[j] @ ops[k][1].T @ r[k]
+            v[i] -= minv[i] @ ops[k][0].T @ r[k]
+        return v
+
+    x = impulses.copy()
+    history_f, history_g, f_norm_last = [], [], None
+    for sweep in range(n_sweeps):
+        gauss_seidel(bodies, normals, arms, offsets_cn, friction, velocities, inverse_mass, impulses, order, 1)
+        if (sweep + 1) % period or sweep + 1 == n_sweeps:
+            continue
+        g = impulses.ravel().copy()
+        f = g - x.ravel()
+        if f_norm_last is not None and f @ f > f_norm_last:
+            history_f, history_g = [], []
+        f_norm_last = f @ f
+        history_f = (history_f + [f])[-(memory + 1):]
+        history_g = (history_g + [g])[-(memory + 1):]
+        if len(history_f) < 2:
+            x = impulses.copy()
+            continue
+        d_f = np.diff(np.array(history_f), axis=0).T
+        d_g = np.diff(np.array(history_g), axis=0).T
+        gram = d_f.T @ d_f
+        gamma = np.linalg.solve(gram + 1e-10 * np.trace(gram) * np.eye(gram.shape[0]), d_f.T @ f)
+        mixed = (g - d_g @ gamma).reshape(-1, 2)
+        normal = np.maximum(mixed[:, 0], 0.0)
+        x = np.column_stack([normal, np.clip(mixed[:, 1], -friction * normal, friction * normal)])
+        impulses[:] = x
+        velocities[:] = velocities_of(x)
+    return velocities, impulses

@@ -6,6 +6,7 @@ the solver's own bookkeeping): the check-pass norm (the velocity change one more
 exact local solve would make at each contact, LMGC90's 'Quad' definition) and
 the natural-map residual of De Saxce's form."""
 import numpy as np
+import pytest
 
 from granular_slip import Simulation, SolverSettings
 from granular_slip.solver import local_solve, reference
@@ -35,9 +36,11 @@ def system_residual(sim):
     return np.sqrt(check2 / wr2), np.sqrt(residual2 / wr2)
 
 
-def test_residual_below_tolerance_after_converged_steps():
+@pytest.mark.parametrize("anderson_memory", [0, 3], ids=["plain", "anderson"])
+def test_residual_below_tolerance_after_converged_steps(anderson_memory):
     sim = deposit_scene(n_columns=8, n_rows=5, periodic=True)
-    sim = Simulation(sim, dt=1e-4, solver=SolverSettings(tolerance=TOLERANCE, max_iterations=20000))
+    settings = SolverSettings(tolerance=TOLERANCE, max_iterations=20000, anderson_memory=anderson_memory)
+    sim = Simulation(sim, dt=1e-4, solver=settings)
     checked = 0
     for step in range(600):
         report = sim.step()

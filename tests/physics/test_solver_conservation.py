@@ -8,7 +8,7 @@ from granular_slip.geometry import polydisperse_polygons
 from tests.conftest import DIAMETER
 
 
-def gas(restitution, friction, n_side=8, seed=3):
+def gas(restitution, friction, n_side=8, seed=3, anderson_memory=0):
     rng = np.random.default_rng(seed)
     pitch = 2.0 * DIAMETER
     scene = Scene(gravity=(0.0, 0.0), periodic_length=n_side * pitch)
@@ -21,12 +21,15 @@ def gas(restitution, friction, n_side=8, seed=3):
                           velocity=rng.normal(0.0, speed, 2), omega=rng.normal(0.0, speed / DIAMETER),
                           density=1000.0, material="grain")
     scene.contact_law("grain", "grain", friction=friction, restitution=restitution)
-    return Simulation(scene, dt=1e-4, solver=SolverSettings(tolerance=1e-10, max_iterations=2000))
+    return Simulation(scene, dt=1e-4, solver=SolverSettings(tolerance=1e-10, max_iterations=2000,
+                                                            anderson_memory=anderson_memory))
 
 
-@pytest.mark.parametrize("restitution", [0.0, 0.5])
-def test_momentum_is_conserved_in_periodic_box(restitution):
-    sim = gas(restitution, friction=0.3)
+@pytest.mark.parametrize("restitution, anderson_memory", [(0.0, 0), (0.5, 0), (0.0, 3)],
+                         ids=["0", "0.5", "0-anderson"])
+def test_momentum_is_conserved_in_periodic_box(restitution, anderson_memory):
+    # Anderson mixes the velocities with weights summing to one: momentum is kept as well
+    sim = gas(restitution, friction=0.3, anderson_memory=anderson_memory)
     p0 = sim.momentum()
     scale = np.sum(sim.masses * np.linalg.norm(sim.velocities, axis=1))
     stats = sim.run(1500)

@@ -35,10 +35,11 @@ def test_tower_of_three_rests_and_base_carries_weight(sides):
     assert stats.n_unconverged == 0
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_pile_of_100_settles_and_base_carries_weight(seed):
+@pytest.mark.parametrize("seed, anderson_memory", [(0, 0), (1, 0), (0, 3)], ids=["0", "1", "0-anderson"])
+def test_pile_of_100_settles_and_base_carries_weight(seed, anderson_memory):
     scene = deposit_scene(n_columns=10, n_rows=10, periodic=True, seed=seed)
-    sim = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-6, max_iterations=5000))
+    sim = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-6, max_iterations=5000,
+                                                         anderson_memory=anderson_memory))
     sim.run(2500)  # 0.25 s: the grains fall at most ~16 d and come to rest
     # at rest: the weight of the pile goes to the base through converged contacts
     weight = sim.masses.sum() * GRAVITY
@@ -51,7 +52,8 @@ def test_pile_of_100_settles_and_base_carries_weight(seed):
     # the next 500 steps (2.5e-5 d in a pile settled under a higher iteration cap). The creep is
     # the solver's, not the contact law's: solved to 1e-8, the same pile comes to rest within
     # 500 steps, then moves by at most 7.5e-10 d in 500 more (measured on those six piles).
-    tight = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-8, max_iterations=100000))
+    tight = Simulation(scene, dt=DT, solver=SolverSettings(tolerance=1e-8, max_iterations=100000,
+                                                           anderson_memory=anderson_memory))
     tight.restore(sim.checkpoint())
     tight.run(500)
     rest = tight.positions.copy()
