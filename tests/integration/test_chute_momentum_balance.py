@@ -68,9 +68,13 @@ def flowing(tmp_path_factory):
     return run(tmp_path_factory, "flowing", FLOWING)
 
 
-@pytest.fixture(scope="module")
-def accelerating(tmp_path_factory):
-    return run(tmp_path_factory, "accelerating", ACCELERATING)
+@pytest.fixture(scope="module", params=["plain", "anderson"])
+def accelerating(tmp_path_factory, request):
+    # with Anderson extrapolation the velocities are mixed with the impulses: the balance still holds
+    sections = ACCELERATING
+    if request.param == "anderson":
+        sections = {**ACCELERATING, "solver": {"anderson_memory": 3, "anderson_period": 2}}
+    return run(tmp_path_factory, f"accelerating_{request.param}", sections)
 
 
 def window(run_file):
