@@ -531,15 +531,15 @@ def solve(
 
     With ``anderson``, every sweep that does not stop is followed by its
     extrapolation (see `Anderson`): the stop test still judges each sweep's own
-    updates, so a converged step meets the same criterion. Skipping is then off
-    (a skipped contact's zero update would enter the extrapolation as converged).
+    updates, so a converged step meets the same criterion; with skipping, the
+    extrapolation mixes the skipped contacts' kept impulses too, and only a
+    full sweep can stop the loop, as without it.
     """
     cdef Py_ssize_t sweep = 0, updates = 0
     cdef float64_t first = 0.0, second = 0.0
     cdef bint converged = False, full = True, checking, peaks_met = True
     cdef SweepSums sums
     cdef bint accelerated = anderson is not None
-    skip_zero = skip_zero and not accelerated
     with nogil:
         if accelerated:
             anderson.begin(rows)

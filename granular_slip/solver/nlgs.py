@@ -40,8 +40,7 @@ class SolverSettings:
         Start each step from the previous step's impulses of the same contacts.
     skip_zero : bool
         Visit contacts whose impulse stays zero less and less often; convergence
-        is still judged on a sweep over every contact. Plain sweeps only: with
-        Anderson extrapolation every sweep visits every contact.
+        is still judged on a sweep over every contact.
     check_interval : int
         Evaluate the convergence norms every this many sweeps, >= 1.
     anderson_memory : int

@@ -33,7 +33,7 @@ def test_compiled_anderson_matches_numpy_reference(memory, period):
 
     fast = free.copy()
     done, _, _ = _nlgs.solve(rows, pair, fast, inverse_mass, order, False, 1e-300, n_sweeps, _nlgs.CRITERION_QUAD,
-                             1.0, True, 1, np.zeros(2), _nlgs.Anderson(memory, m, fast.shape[0], period))
+                             1.0, False, 1, np.zeros(2), _nlgs.Anderson(memory, m, fast.shape[0], period))
     assert done == n_sweeps
 
     slow = free.copy()
