@@ -32,7 +32,7 @@ import numpy as np
 from granular_slip.chute import chute_simulation, tilted_gravity, at_rest
 from granular_slip.config import RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
-from granular_slip.solver import SolverSettings
+from granular_slip.solver import SolverSettings, _nlgs
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
@@ -136,9 +136,20 @@ def prepared_flow(config, warmup, path):
     return sim
 
 
+def step_residual(sim):
+    """LMGC90's two 'Quad' norms of the step just solved, measured by one more sweep on a copy
+    of its contacts and end-of-step velocities (the same check for every solver variant)."""
+    rows, norms = sim.solver.rows.copy(), np.zeros(2)
+    _nlgs.solve(rows, sim.solver.pair, sim._state.copy(), sim._inverse_mass,
+                np.arange(rows.shape[0], dtype=np.int64), False, 1e-300, 1, _nlgs.CRITERION_QUAD, 1.0, False, 1,
+                norms)
+    return norms
+
+
 def measure(config, checkpoint, settings, n_steps):
     """Times of ``n_steps`` steps of ``settings`` from ``checkpoint``, then the traced memory of the
-    same steps replayed from it (tracing slows every allocation, so it is kept out of the times)."""
+    same steps replayed from it (tracing slows every allocation, so it is kept out of the times),
+    and the residual of each step (:func:`step_residual`) from a third, untimed replay."""
     sim = chute_simulation(config, solver=settings)
     sim.restore(checkpoint)
     sim.timings = {"detection": 0.0, "solver": 0.0}
@@ -152,6 +163,11 @@ def measure(config, checkpoint, settings, n_steps):
     replay.run(n_steps)
     peak = tracemalloc.get_traced_memory()[1] - before
     tracemalloc.stop()
+    checked = chute_simulation(config, solver=settings)
+    checked.restore(checkpoint)
+    residuals = []
+    checked.run(n_steps, callback=lambda s: residuals.append(step_residual(s)))
+    residuals = np.array(residuals)
     updates = float(np.sum(stats.updates))
     mean_vx = float(np.mean(sim.velocities[:, 0]))
     return {
@@ -168,6 +184,9 @@ def measure(config, checkpoint, settings, n_steps):
         "detection_us_per_body": 1e6 * sim.timings["detection"] / n_steps / sim.n_bodies,
         "peak_traced_bytes_per_body": peak / sim.n_bodies,
         "persistent_bytes_per_body": persistent_bytes(sim) / sim.n_bodies,
+        "residual_quad_mean": float(np.mean(residuals[:, 0])),
+        "residual_quad_max": float(np.max(residuals[:, 0])),
+        "residual_second_mean": float(np.mean(residuals[:, 1])),
         "mean_vx_after": mean_vx,
     }
 
@@ -184,14 +203,23 @@ def run_c_reference(n_bodies, n_contacts, sweeps=300):
 
 
 def markdown_table(records):
-    """The records of one or more runs as a Markdown table."""
-    lines = ["| N | variant | ms/step | contacts | sweeps/step | converged | M updates/s | C sweep M/s | ratio "
-             "| detection µs/body | held B/body | peak B/body per step | mean v_x after [m/s] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    """The records of one or more runs as a Markdown table; "× default" is the speed-up over the
+    first 'default' record of the same N (measured side by side in the same run)."""
+    lines = ["| N | variant | ms/step | × default | contacts | sweeps/step | converged | Quad residual (mean, max) "
+             "| M updates/s | C sweep M/s | ratio | detection µs/body | held B/body | peak B/body per step "
+             "| mean v_x after [m/s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    default = {}
     for r in records:
-        lines.append(f"| {r['n_bodies']} | {r['variant']} | {r['ms_per_step']:.1f} | {r['contacts']:.0f} "
-                     f"| {r['iterations_per_step']:.0f} | {r['converged_fraction']:.2f} "
-                     f"| {r['contact_updates_per_s'] / 1e6:.1f} | {r['c_sweep_updates_per_s'] / 1e6:.1f} "
+        if r["variant"] == "default":
+            default.setdefault(r["n_bodies"], r["ms_per_step"])
+    for r in records:
+        speedup = default[r["n_bodies"]] / r["ms_per_step"] if r["n_bodies"] in default else float("nan")
+        residual = (f"{r['residual_quad_mean']:.1e}, {r['residual_quad_max']:.1e}" if "residual_quad_mean" in r
+                    else "–")
+        lines.append(f"| {r['n_bodies']} | {r['variant']} | {r['ms_per_step']:.1f} | {speedup:.2f} "
+                     f"| {r['contacts']:.0f} | {r['iterations_per_step']:.0f} | {r['converged_fraction']:.2f} "
+                     f"| {residual} | {r['contact_updates_per_s'] / 1e6:.1f} | {r['c_sweep_updates_per_s'] / 1e6:.1f} "
                      f"| {r['ratio_to_c_sweep']:.2f} | {r['detection_us_per_body']:.2f} "
                      f"| {r['persistent_bytes_per_body']:.0f} | {r['peak_traced_bytes_per_body']:.0f} "
                      f"| {r['mean_vx_after']:.5f} |")
