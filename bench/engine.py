@@ -32,7 +32,8 @@ import numpy as np
 from granular_slip.chute import chute_simulation, tilted_gravity, at_rest
 from granular_slip.config import RunConfig
 from granular_slip.io.checkpoint import load_checkpoint, save_checkpoint
-from granular_slip.solver import SolverSettings, _nlgs
+from granular_slip.solver import SolverSettings
+from granular_slip.solver.nlgs import iterate
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
@@ -136,14 +137,16 @@ def prepared_flow(config, warmup, path):
     return sim
 
 
+#: One more sweep over every contact with the convergence norms: the check of a solved step.
+RESIDUAL_CHECK = SolverSettings(tolerance=1e-300, max_iterations=1, skip_zero=False, check_interval=1)
+
+
 def step_residual(sim):
     """LMGC90's two 'Quad' norms of the step just solved, measured by one more sweep on a copy
     of its contacts and end-of-step velocities (the same check for every solver variant)."""
-    rows, norms = sim.solver.rows.copy(), np.zeros(2)
-    _nlgs.solve(rows, sim.solver.pair, sim._state.copy(), sim._inverse_mass,
-                np.arange(rows.shape[0], dtype=np.int64), False, 1e-300, 1, _nlgs.CRITERION_QUAD, 1.0, False, 1,
-                norms)
-    return norms
+    rows = sim.solver.rows.copy()
+    return iterate(RESIDUAL_CHECK, rows, sim.solver.pair, sim._state.copy(), sim._inverse_mass,
+                   np.arange(rows.shape[0], dtype=np.int64)).norms
 
 
 def measure(config, checkpoint, settings, n_steps):

@@ -14,25 +14,30 @@ import time
 
 import numpy as np
 
-from engine import VARIANTS, chute_simulation, flowing_state
-from granular_slip.solver import _nlgs, nlgs
+from engine import _CAP, VARIANTS, chute_simulation, flowing_state
+from granular_slip.solver import SolverSettings, nlgs
+from granular_slip.solver.nlgs import iterate
 
-#: name: (anderson memory, period, skip zero-impulse contacts, relaxation, symmetric, bottom-up)
+#: name: (settings, whether the captured order is visited bottom-up instead of top-down)
 SOLVES = {
-    "default": (0, 1, True, 1.0, False, False),
-    "plain": (0, 1, False, 1.0, False, False),
-    "anderson_3_period_2": (3, 2, True, 1.0, False, False),
-    "anderson_3_period_2_no_skip": (3, 2, False, 1.0, False, False),
-    "anderson_3": (3, 1, True, 1.0, False, False),
-    "anderson_6_period_2": (6, 2, True, 1.0, False, False),
-    "anderson_3_period_2_sor_1.2": (3, 2, True, 1.2, False, False),
-    "anderson_3_period_2_symmetric": (3, 2, True, 1.0, True, False),
-    "anderson_3_period_2_bottom_up": (3, 2, True, 1.0, False, True),
+    "default": (VARIANTS["default"], False),
+    "plain": (SolverSettings(**_CAP, skip_zero=False), False),  # norms every 10 sweeps, as the others
+    "anderson_3_period_2": (VARIANTS["anderson_3_period_2"], False),
+    "anderson_3_period_2_no_skip": (SolverSettings(**_CAP, anderson_memory=3, anderson_period=2,
+                                                   skip_zero=False), False),
+    "anderson_3": (VARIANTS["anderson_3"], False),
+    "anderson_6_period_2": (SolverSettings(**_CAP, anderson_memory=6, anderson_period=2), False),
+    "anderson_3_period_2_sor_1.2": (SolverSettings(**_CAP, anderson_memory=3, anderson_period=2,
+                                                   relaxation=1.2), False),
+    "anderson_3_period_2_symmetric": (SolverSettings(**_CAP, anderson_memory=3, anderson_period=2,
+                                                     symmetric=True), False),
+    "anderson_3_period_2_bottom_up": (VARIANTS["anderson_3_period_2"], True),
 }
 
 
 def captured_problems(size, n_steps, stride):
-    """Every ``stride``-th contact problem of ``n_steps`` default steps of the flowing chute."""
+    """Every ``stride``-th contact problem of ``n_steps`` default steps of the flowing chute (the
+    settings of engine.py's variants: 'Quad' 1e-4, cap 20000)."""
     config, sim = flowing_state(size, 0.1)
     checkpoint = sim.checkpoint()
     sim = chute_simulation(config, solver=VARIANTS["default"])
@@ -50,26 +55,22 @@ def captured_problems(size, n_steps, stride):
         sim.run(n_steps)
     finally:
         nlgs._nlgs.solve = solve
-    return problems, sim.settings
+    return problems
 
 
-def solve_all(problems, settings, variant, repeat):
+def solve_all(problems, variant, repeat):
     """(sweeps of each problem, all converged, best total seconds) of one variant."""
-    memory, period, skip, relaxation, symmetric, bottom_up = SOLVES[variant]
+    settings, bottom_up = SOLVES[variant]
     best = np.inf
     for _ in range(repeat):
         sweeps, converged, seconds = [], True, 0.0
         for rows0, pair, velocities0, inverse_mass, order in problems:
             rows, velocities = rows0.copy(), velocities0.copy()
-            anderson = _nlgs.Anderson(memory, rows.shape[0], velocities.shape[0], period) if memory else None
             tic = time.perf_counter()
-            done, ok, _ = _nlgs.solve(rows, pair, velocities, inverse_mass, order[::-1].copy() if bottom_up else order,
-                                      symmetric, settings.tolerance, settings.max_iterations,
-                                      nlgs.CRITERIA[settings.criterion], relaxation, skip, settings.check_interval,
-                                      np.zeros(2), anderson)
+            report = iterate(settings, rows, pair, velocities, inverse_mass, order[::-1].copy() if bottom_up else order)
             seconds += time.perf_counter() - tic
-            sweeps.append(done)
-            converged &= bool(ok)
+            sweeps.append(report.iterations)
+            converged &= report.converged
         best = min(best, seconds)
     return sweeps, converged, best
 
@@ -82,10 +83,10 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=3, help="timings per variant (the best is kept)")
     parser.add_argument("--variants", nargs="+", default=list(SOLVES), choices=list(SOLVES))
     args = parser.parse_args(argv)
-    problems, settings = captured_problems(args.size, args.steps, args.stride)
-    print(f"N = {args.size}: {len(problems)} problems, 'Quad' {settings.tolerance:g}, cap {settings.max_iterations}")
+    problems = captured_problems(args.size, args.steps, args.stride)
+    print(f"N = {args.size}: {len(problems)} problems, 'Quad' 1e-4, cap 20000")
     for variant in args.variants:
-        sweeps, converged, seconds = solve_all(problems, settings, variant, args.repeat)
+        sweeps, converged, seconds = solve_all(problems, variant, args.repeat)
         print(f"{variant:32s} {sum(sweeps):7d} sweeps  converged {converged}  {1e3 * seconds:7.0f} ms  {sweeps}",
               flush=True)
 

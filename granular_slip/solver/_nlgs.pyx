@@ -335,7 +335,6 @@ cdef class Anderson:
                  Py_ssize_t period=1):
         self.memory = memory
         self.period = period
-        self.sweeps = 0
         self.n = 2 * n_contacts
         self.nv = n_velocity_rows
         self.x = np.empty(self.n)
@@ -349,9 +348,6 @@ cdef class Anderson:
         self.factor = np.zeros((memory, memory))
         self.gamma = np.zeros(memory)
         self.rhs = np.zeros(memory)
-        self.count = 0
-        self.head = 0
-        self.started = False
 
     cdef void begin(self, const float64_t[:, ::1] rows) noexcept nogil:
         """Record the impulses the first sweep starts from."""
@@ -364,6 +360,15 @@ cdef class Anderson:
         self.started = False
         self.sweeps = 0
         self.f_norm2_last = 0.0
+
+    cdef void _restart(self) noexcept nogil:
+        """Drop the differences; the next sweep starts from the last one's result g_k."""
+        cdef Py_ssize_t a
+        self.started = True
+        self.count = 0
+        self.head = 0
+        for a in range(self.n):
+            self.x[a] = self.g_last[a]
 
     cdef bint _solve_gamma(self) noexcept nogil:
         """gamma of the regularized normal equations by Cholesky; False if not positive."""
@@ -429,12 +434,8 @@ cdef class Anderson:
         grew = self.started and f_norm2 > self.f_norm2_last
         self.f_norm2_last = f_norm2
         if not self.started or grew:
-            # first sweep, or the residual grew: no differences yet, go on from g_k
-            self.started = True
-            self.count = 0
-            self.head = 0
-            for a in range(n):
-                self.x[a] = self.g_last[a]
+            # first sweep, or the residual grew: no differences yet
+            self._restart()
             return
         if self.count < self.memory:
             self.count += 1
@@ -451,11 +452,8 @@ cdef class Anderson:
             self.gram[col, a] = dot_new
             self.rhs[a] = dot_f
         if not self._solve_gamma():
-            # degenerate differences: forget them and go on from the sweep's result
-            self.count = 0
-            self.head = 0
-            for a in range(n):
-                self.x[a] = self.g_last[a]
+            # degenerate differences
+            self._restart()
             return
         for k in range(n):
             g = self.g_last[k]

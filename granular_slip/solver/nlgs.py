@@ -99,8 +99,6 @@ class GaussSeidel:
     def __init__(self, settings, gravity):
         self.settings = settings
         self.set_gravity(gravity)
-        self._criterion = CRITERIA[settings.criterion]
-        self._norms = np.zeros(2)
         self.rows = np.zeros((0, self.row_width))
         self.pair = np.zeros((0, 2), dtype=np.int64)
         self.keys = np.zeros(0, dtype=np.int64)
@@ -145,17 +143,7 @@ class GaussSeidel:
         rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = self._warm_start(contacts.keys)
         self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
         _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
-        settings = self.settings
-        anderson = None
-        if settings.anderson_memory > 0:
-            anderson = _nlgs.Anderson(settings.anderson_memory, m, velocities.shape[0], settings.anderson_period)
-        iterations, converged, updates = _nlgs.solve(
-            rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64),
-            settings.symmetric, settings.tolerance, settings.max_iterations,
-            self._criterion, settings.relaxation, settings.skip_zero,
-            settings.check_interval, self._norms, anderson)
-        return SolveReport(iterations=iterations, norms=tuple(self._norms), converged=bool(converged),
-                           updates=updates)
+        return iterate(self.settings, rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64))
 
     def _warm_start(self, keys):
         impulses = np.zeros((keys.shape[0], 2))
@@ -188,6 +176,37 @@ class GaussSeidel:
         self.rows = np.zeros((self.keys.shape[0], self.row_width))
         self.rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = impulses
         self.pair = np.zeros((self.keys.shape[0], 2), dtype=np.int64)
+
+
+def iterate(settings, rows, pair, velocities, inverse_mass, order):
+    """The sweeps of ``settings`` (and their Anderson extrapolation) on prepared contact rows.
+
+    Parameters
+    ----------
+    settings : SolverSettings
+    rows : ndarray of shape (n_contacts, GaussSeidel.row_width)
+        Packed rows of ``_nlgs.prepare`` with their starting impulses; the impulses are updated.
+    pair : ndarray of shape (n_contacts, 2)
+    velocities : ndarray of shape (n_bodies + 1, 3)
+        Including the starting impulses; updated with every change of them.
+    inverse_mass : ndarray of shape (n_bodies + 1, 2)
+    order : ndarray of shape (n_contacts,)
+        The order the sweeps visit the rows in.
+
+    Returns
+    -------
+    SolveReport
+    """
+    anderson = None
+    if settings.anderson_memory > 0:
+        anderson = _nlgs.Anderson(settings.anderson_memory, rows.shape[0], velocities.shape[0],
+                                  settings.anderson_period)
+    norms = np.zeros(2)
+    iterations, converged, updates = _nlgs.solve(
+        rows, pair, velocities, inverse_mass, order, settings.symmetric, settings.tolerance,
+        settings.max_iterations, CRITERIA[settings.criterion], settings.relaxation, settings.skip_zero,
+        settings.check_interval, norms, anderson)
+    return SolveReport(iterations=iterations, norms=tuple(norms), converged=bool(converged), updates=updates)
 
 
 def local_solve(W, free_velocity, friction):
