@@ -27,7 +27,10 @@ QUANTITIES = (
 #: The comparisons the page shows: (file in bench/lmgc90/results/, title).
 COMPARISONS = (("h4_regular_mupw0.63_realisations.json",
                 "Regular pentagons, H = 30 d, μ_pw 0.63, LMGC90's example numerics, both engines from zero "
-                "impulses at the tilt"),)
+                "impulses at the tilt"),
+               ("readme_elongated_realisations.json",
+                "Elongated pentagons (ef 1.5), H = L = 20 d, μ_pw 0.8, dt 1e-4 s, 'Quad' 1e-4, from zero "
+                "impulses at the tilt: the package's solver without and with Anderson extrapolation"))
 
 
 def _value(value, digits=3):
