@@ -4,8 +4,8 @@
 
 Runs ``data/configs/base_case.toml`` (elongated pentagons, elliptic factor 1.5, mu_pw = 0.8,
 29 degrees, H = 30 d) in a shorter cell and for a shorter time, so that it costs minutes: a
-periodic length of :data:`LENGTH` d instead of 40 d, the ``fast`` solver preset of the campaigns
-(tolerance 1e-3), :data:`SETTLE` s of deposition and :data:`FLOW` s of flow after the tilt. Its
+periodic length of :data:`LENGTH` d instead of 40 d, the campaigns' solver (plain Gauss-Seidel,
+tolerance 1e-3), :data:`SETTLE` s of deposition and :data:`FLOW` s of flow after the tilt. Its
 last snapshot, a bed flowing and still accelerating, is written with
 `granular_slip.io.snapshot.write_snapshot` (the configuration run and its provenance inside).
 """
@@ -22,7 +22,7 @@ from granular_slip.chute_run import run_chute
 from granular_slip.config import RunConfig
 from granular_slip.io.runfile import collect_provenance, load_run
 from granular_slip.io.snapshot import write_snapshot
-from granular_slip.presets import SOLVER_PRESETS
+from granular_slip.presets import CAMPAIGN_SOLVER
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE_CASE = ROOT / "data" / "configs" / "base_case.toml"
@@ -38,7 +38,7 @@ def snapshot_config():
     """The base case in the cell and for the time of this snapshot (a RunConfig)."""
     data = RunConfig.from_toml(BASE_CASE).to_dict()
     data["chute"]["length"] = LENGTH
-    data["solver"].update(SOLVER_PRESETS["fast"])
+    data["solver"].update(CAMPAIGN_SOLVER)
     data["run"].update(duration=FLOW, settle_duration=SETTLE, averaging_window=0.1, sampling_interval=0.01,
                        snapshot_interval=0.1)
     return RunConfig.from_dict(data)

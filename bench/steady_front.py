@@ -33,8 +33,15 @@ setting gets its first run before any gets its second).
 
     python bench/steady_front.py data/processed/convergence/steady_front.json
     python bench/steady_front.py data/processed/convergence/steady_front.json --markdown
+
+The tolerances of the solver presets, plain and extrapolated, against plain Gauss-Seidel at 1e-5:
+
+    python bench/steady_front.py data/processed/convergence/presets_front.json --replicas 3 \
+        --reference "tol 1e-5" --settings "tol 1e-3" "tol 1e-4, dt 0.01 (default)" "tol 1e-5" \
+        "tol 1e-3, Anderson" "tol 1e-4, Anderson" "tol 1e-5, Anderson"
 """
 import argparse
+import hashlib
 import json
 import math
 import sys
@@ -47,30 +54,40 @@ from engine import CACHE, benchmark_chute, prepared_flow
 from granular_slip.chute import chute_simulation
 from granular_slip.config import RunConfig
 from granular_slip.io.atomic import atomic_write
+from granular_slip.presets import ANDERSON
 from granular_slip.sampling import SlabGrid, WallSlip
 from granular_slip.simulation import SimulationError
-from granular_slip.solver import SolverSettings
 
 REFERENCE = "reference: tol 1e-6, dt 0.005"
-#: name: (dt sqrt(g/d), theta, tolerance, sweep cap), in the order they are run (the reference last).
+
+
+def _plain(dt_scaled, theta, tolerance, cap):
+    """The [solver] keys of a plain Gauss-Seidel setting."""
+    return {"dt_scaled": dt_scaled, "theta": theta, "tolerance": tolerance, "max_iterations": cap}
+
+
+#: name: the [solver] keys it sets, in the order they are run (the reference after the plain settings).
 SETTINGS = {
-    "tol 1e-4, dt 0.01 (default)": (0.01, 0.5, 1e-4, 20000),
-    "tol 1e-2": (0.01, 0.5, 1e-2, 20000),
-    "tol 1e-3": (0.01, 0.5, 1e-3, 20000),
-    "cap 200 sweeps": (0.01, 0.5, 1e-4, 200),
-    "theta 1": (0.01, 1.0, 1e-4, 20000),
-    "dt 0.02": (0.02, 0.5, 1e-4, 20000),
-    "dt 0.04": (0.04, 0.5, 1e-4, 20000),
-    "tol 1e-3, dt 0.02": (0.02, 0.5, 1e-3, 20000),
-    "tol 1e-3, dt 0.04": (0.04, 0.5, 1e-3, 20000),
-    "tol 1e-2, dt 0.02": (0.02, 0.5, 1e-2, 20000),
-    "dt 0.005": (0.005, 0.5, 1e-4, 20000),
-    "dt 0.03": (0.03, 0.5, 1e-4, 20000),
-    "tol 1e-3, dt 0.03": (0.03, 0.5, 1e-3, 20000),
-    "dt 0.0025": (0.0025, 0.5, 1e-4, 20000),
-    "tol 1e-5": (0.01, 0.5, 1e-5, 50000),
-    "tol 1e-6": (0.01, 0.5, 1e-6, 50000),
-    REFERENCE: (0.005, 0.5, 1e-6, 50000),
+    "tol 1e-4, dt 0.01 (default)": _plain(0.01, 0.5, 1e-4, 20000),
+    "tol 1e-2": _plain(0.01, 0.5, 1e-2, 20000),
+    "tol 1e-3": _plain(0.01, 0.5, 1e-3, 20000),
+    "cap 200 sweeps": _plain(0.01, 0.5, 1e-4, 200),
+    "theta 1": _plain(0.01, 1.0, 1e-4, 20000),
+    "dt 0.02": _plain(0.02, 0.5, 1e-4, 20000),
+    "dt 0.04": _plain(0.04, 0.5, 1e-4, 20000),
+    "tol 1e-3, dt 0.02": _plain(0.02, 0.5, 1e-3, 20000),
+    "tol 1e-3, dt 0.04": _plain(0.04, 0.5, 1e-3, 20000),
+    "tol 1e-2, dt 0.02": _plain(0.02, 0.5, 1e-2, 20000),
+    "dt 0.005": _plain(0.005, 0.5, 1e-4, 20000),
+    "dt 0.03": _plain(0.03, 0.5, 1e-4, 20000),
+    "tol 1e-3, dt 0.03": _plain(0.03, 0.5, 1e-3, 20000),
+    "dt 0.0025": _plain(0.0025, 0.5, 1e-4, 20000),
+    "tol 1e-5": _plain(0.01, 0.5, 1e-5, 50000),
+    "tol 1e-6": _plain(0.01, 0.5, 1e-6, 50000),
+    REFERENCE: _plain(0.005, 0.5, 1e-6, 50000),
+    "tol 1e-3, Anderson": {**_plain(0.01, 0.5, 1e-3, 20000), **ANDERSON},
+    "tol 1e-4, Anderson": {**_plain(0.01, 0.5, 1e-4, 20000), **ANDERSON},
+    "tol 1e-5, Anderson": {**_plain(0.01, 0.5, 1e-5, 50000), **ANDERSON},
 }
 #: Observables compared with the reference: relative errors (relative=True) or absolute differences.
 OBSERVABLES = {"v_slip": True, "gamma_dot_wall": True, "mu_w": True, "slip_number": True, "phi_bulk": True,
@@ -94,12 +111,10 @@ def bulk_median(profiles, values):
 def advance(config, checkpoint, setting, window, sample, seed):
     """Window averages and cost of one setting from the common flowing state,
     its positions perturbed by up to PERTURBATION_D d with ``seed`` (0: not perturbed)."""
-    dt_scaled, theta, tolerance, cap = setting
     d = config.particles.diameter
-    cfg = RunConfig.from_dict({**config.to_dict(), "solver": {"dt_scaled": dt_scaled, "theta": theta,
-                                                               "tolerance": tolerance, "max_iterations": cap}})
+    cfg = RunConfig.from_dict({**config.to_dict(), "solver": setting})
     dt = cfg.dt()
-    sim = chute_simulation(cfg, solver=SolverSettings(tolerance=tolerance, max_iterations=cap))
+    sim = chute_simulation(cfg)
     state = dict(checkpoint, step_count=0, statistics=np.zeros((0, 6)))
     if seed:
         rng = np.random.default_rng(seed)
@@ -126,8 +141,7 @@ def advance(config, checkpoint, setting, window, sample, seed):
     profiles = slip.profiles
     stats = sim.statistics
     return {
-        "dt_scaled": dt_scaled, "theta": theta, "tolerance": tolerance, "max_iterations": cap,
-        "perturbation_seed": seed, "steps": n_steps, "frames": len(frames),
+        **setting, "perturbation_seed": seed, "steps": n_steps, "frames": len(frames),
         "wall_s_per_simulated_s": wall_seconds / (n_steps * dt),
         "sweeps_per_step": float(np.mean(stats.iterations)),
         "unconverged_fraction": float(np.mean(~stats.converged)),
@@ -139,6 +153,16 @@ def advance(config, checkpoint, setting, window, sample, seed):
         "dissipated_fraction": 1.0 - (sim.kinetic_energy() - energy_before) / gravity_work,
         "mean_velocity_end": float(sim.masses @ sim.velocities[:, 0] / sim.masses.sum()),
     }
+
+
+def state_fingerprint(checkpoint):
+    """SHA-256 of the flowing state (positions, angles, velocities, warm-start impulses): the
+    replicas of a study share one state, and a state prepared by another engine build is another
+    realisation of the flow."""
+    digest = hashlib.sha256()
+    for key in ("positions", "angles", "state", "warm_impulses"):
+        digest.update(np.ascontiguousarray(checkpoint[key], dtype=np.float64).tobytes())
+    return digest.hexdigest()
 
 
 def replica_key(name, seed):
@@ -157,8 +181,9 @@ def replica_runs(records, name):
     return [run for key, run in sorted(records.items()) if key.startswith(prefix)]
 
 
-def statistics(records):
-    """Per setting: the replicas' means, their standard errors and the errors against the reference.
+def statistics(records, reference=REFERENCE):
+    """Per setting: the replicas' means, their standard errors and the errors against the
+    setting ``reference``.
 
     The replica-to-replica scatter is chaotic noise of the flow, the same for
     every setting; its standard deviation per run is pooled over every setting
@@ -200,7 +225,7 @@ def statistics(records):
         if "failed" not in entry:
             for key in OBSERVABLES:
                 entry[key]["standard_error"] = noise[key] / math.sqrt(entry["replicas"])
-    reference = settings.get(REFERENCE)
+    reference = settings.get(reference)
     if reference is not None and "failed" not in reference:
         for entry in (e for e in settings.values() if "failed" not in e):
             errors = {}
@@ -244,6 +269,8 @@ def main(argv=None):
     parser.add_argument("--replicas", type=int, default=4,
                         help="runs per setting: unperturbed, then perturbed with seeds 1, 2, ...")
     parser.add_argument("--settings", nargs="+", choices=list(SETTINGS), default=list(SETTINGS))
+    parser.add_argument("--reference", choices=list(SETTINGS), default=REFERENCE,
+                        help="the setting the errors are measured against")
     parser.add_argument("--prepare-only", action="store_true", help="only prepare (and cache) the flowing state")
     parser.add_argument("--markdown", action="store_true", help="print the table of the output's summary and exit")
     args = parser.parse_args(argv)
@@ -256,13 +283,13 @@ def main(argv=None):
         return 0
     study = json.loads(args.output.read_text()) if args.output.exists() else {}
     expected = {"window_s": args.window, "sample_s": args.sample, "warmup_s": args.warmup,
-                "perturbation_d": PERTURBATION_D}
+                "perturbation_d": PERTURBATION_D, "state_sha256": state_fingerprint(checkpoint),
+                "reference": args.reference}
     if study and {k: study.get(k) for k in expected} != expected:
         raise SystemExit(f"{args.output} holds another study ({ {k: study.get(k) for k in expected} }); "
                          "choose another output")
     study.update(expected, chute=config.to_dict(), n_bodies=int(checkpoint["positions"].shape[0]),
-                 settings={name: dict(zip(("dt_scaled", "theta", "tolerance", "max_iterations"), SETTINGS[name]))
-                           for name in SETTINGS})
+                 settings=SETTINGS)
     records = study.setdefault("records", {})
     # replica by replica: every setting gets its first run before any gets its second
     for seed in range(args.replicas):
@@ -275,7 +302,7 @@ def main(argv=None):
             except SimulationError as exc:  # e.g. the runaway guard at a large time step: a result too
                 records[key] = {"failed": str(exc)}
             print(f"{key}: {json.dumps(records[key])}", file=sys.stderr, flush=True)
-            study["summary"] = statistics(records)
+            study["summary"] = statistics(records, args.reference)
             args.output.parent.mkdir(parents=True, exist_ok=True)
             with atomic_write(args.output) as temporary:
                 Path(temporary).write_text(json.dumps(study, indent=1))

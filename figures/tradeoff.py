@@ -9,7 +9,8 @@ provenance in data/README.md. Writes figures/out/tradeoff.{png,pdf}:
   per simulated second) against the error of the replicas' mean relative to
   the tightest setting, with its 2-sigma uncertainty as a bar; hollow markers
   are errors not resolved (below twice the uncertainty); the presets of
-  granular_slip.presets are circled;
+  granular_slip.presets without their extrapolation are circled (the
+  presets themselves: data/processed/convergence/presets_front.json);
 * bottom row, the short-horizon study: cost against the error of the mean
   velocity and of mu_w after 0.02 s from the same state.
 """
@@ -31,8 +32,8 @@ FLOOR = 1e-9
 
 
 def preset_settings(study):
-    """Names of the front's settings that the presets use, by setting name."""
-    return {measured_setting(study, preset): preset for preset in SOLVER_PRESETS}
+    """The presets' names by the name of the front's setting with their keys less extrapolation."""
+    return {measured_setting(study, preset, extrapolated=False): preset for preset in SOLVER_PRESETS}
 
 
 def draw_front(axes, study):
@@ -51,7 +52,7 @@ def draw_front(axes, study):
                         textcoords="offset points")
             if name in presets:
                 ax.plot(max(error["error"], FLOOR), cost, "o", mfc="none", mec="k", markersize=7)
-                ax.annotate(presets[name], (max(error["error"], FLOOR), cost), fontsize=5, weight="bold",
+                ax.annotate(f"{presets[name]}, plain", (max(error["error"], FLOOR), cost), fontsize=5, weight="bold",
                             xytext=(2, -7), textcoords="offset points")
         ax.set_xscale("log")
         ax.set_yscale("log")

@@ -47,7 +47,7 @@ from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.simulation import SimulationError
 from granular_slip.config import RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
-from granular_slip.presets import SOLVER_PRESETS
+from granular_slip.presets import CAMPAIGN_SOLVER
 
 #: Columns of runs.csv: the parameters of the run, then its results.
 PARAMETER_COLUMNS = ("name", "run_id", "shape", "elliptic_factor", "mu_pw", "mu_p", "angle_deg", "height",
@@ -77,7 +77,7 @@ class Preset:
 #: * Flow time: the base case, run 4 s first (data/processed/probes/base_4s), was still
 #:   accelerating, its mean velocity relaxing with a time constant of about 2 s towards ~1 m/s;
 #:   10 s with the last 3 s averaged leaves it a few percent of drift in the window.
-#: * Cell and solver: a 20 d cell and the ``fast`` solver preset (tolerance 1e-3). The 40 d cell
+#: * Cell and solver: a 20 d cell and plain Gauss-Seidel at tolerance 1e-3 (CAMPAIGN_SOLVER). The 40 d cell
 #:   at tolerance 1e-4 costs 1.8 core-hours per H = 30 d run (data/processed/probes/base_L40_tol1e-4),
 #:   which puts the 41 runs out of reach; the 20 d cell halves the bodies, and on the
 #:   convergence front (bench/steady_front.py) tolerance 1e-3 costs half of 1e-4 with no trend of the slip
@@ -87,7 +87,7 @@ PAPER_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5},
     "base": {"friction": 0.8},
     "chute": {"angle_deg": 29.0, "height": 30.0, "length": 20.0},
-    "solver": dict(SOLVER_PRESETS["fast"]),
+    "solver": dict(CAMPAIGN_SOLVER),
     "run": {"duration": 10.0, "settle_duration": 0.5, "averaging_window": 3.0,
             "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
 }
@@ -163,7 +163,7 @@ PRESETS = {
             "particles": {"shape": "elongated", "elliptic_factor": 1.5},
             "base": {"friction": 0.8},
             "chute": {"angle_deg": 32.0, "height": 15.0, "length": 10.0},
-            "solver": dict(SOLVER_PRESETS["fast"]),
+            "solver": dict(CAMPAIGN_SOLVER),
             "run": {"duration": 10.0, "settle_duration": 0.3, "averaging_window": 3.0,
                     "sampling_interval": 0.01, "snapshot_interval": 0.1, "checkpoint_interval": 2000},
         },

@@ -44,29 +44,32 @@ def _contact_stress_probe_variables():
 
 
 def presets_markdown():
-    """The solver presets with their measured cost and errors (data/processed/convergence/steady_front.json)."""
-    source = paths.PROCESSED / "convergence" / "steady_front.json"
+    """The solver presets and their tolerances without extrapolation, with their measured cost and
+    errors against plain Gauss-Seidel at 1e-5 (data/processed/convergence/presets_front.json)."""
+    source = paths.PROCESSED / "convergence" / "presets_front.json"
     if not source.exists():
-        return "```{note}\nNo speed/accuracy front: `bench/steady_front.py` measures it.\n```\n"
+        return "```{note}\nNo measurement of the presets: `bench/steady_front.py` measures it.\n```\n"
     study = json.loads(source.read_text())
     settings = study["summary"]["settings"]
     labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "mu_w": "μ<sub>w</sub>", "phi_bulk": "bulk φ",
               "syy_over_sxx_bulk": "bulk σ<sub>yy</sub>/σ<sub>xx</sub>"}
     observables = tuple(labels)
-    header = ("| preset | dt √(g/d) | tolerance | wall s per simulated s | steps at the cap | mean overlap [d] | "
-              + " | ".join(f"error of {labels[name]} ± 2σ" for name in observables) + " |")
-    lines = [header, "|" + "---|" * (6 + len(observables))]
-    for preset, keys in SOLVER_PRESETS.items():
-        measured = measured_setting(study, preset)
+    header = ("| preset | dt √(g/d) | tolerance | wall s per simulated s | sweeps per step | steps at the cap "
+              "| mean overlap [d] | " + " | ".join(f"error of {labels[name]} ± 2σ" for name in observables) + " |")
+    lines = [header, "|" + "---|" * (7 + len(observables))]
+    rows = [(preset, keys, measured_setting(study, preset)) for preset, keys in SOLVER_PRESETS.items()]
+    rows += [(f"{preset} without extrapolation", keys, measured_setting(study, preset, extrapolated=False))
+             for preset, keys in SOLVER_PRESETS.items()]
+    for preset, keys, measured in rows:
         entry = settings.get(measured)
         if entry is None or "errors" not in entry:
             lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} | not measured |"
-                         + " |" * (2 + len(observables)))
+                         + " |" * (3 + len(observables)))
             continue
         errors = " | ".join(f"{small_percent(entry['errors'][k]['error'])} ± "
                             f"{small_percent(2 * entry['errors'][k]['uncertainty'])}" for k in observables)
         lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} "
-                     f"| {number(entry['wall_s_per_simulated_s']['mean'])} "
+                     f"| {number(entry['wall_s_per_simulated_s']['mean'])} | {entry['sweeps_per_step']['mean']:.0f} "
                      f"| {small_percent(entry['unconverged_fraction']['mean'])} | {number(entry['mean_overlap_d']['mean'], 2)} "
                      f"| {errors} |")
     return "\n".join(lines) + "\n"

@@ -14,6 +14,7 @@ def test_run_with_a_preset_records_its_solver_settings(tmp_path):
     fast = SOLVER_PRESETS["fast"]
     assert (solver.dt_scaled, solver.theta, solver.tolerance, solver.max_iterations) == (
         fast["dt_scaled"], fast["theta"], fast["tolerance"], fast["max_iterations"])
+    assert (solver.anderson_memory, solver.anderson_period) == (fast["anderson_memory"], fast["anderson_period"])
 
 
 def test_an_unknown_preset_is_a_usage_error(tmp_path, capsys):

@@ -59,7 +59,7 @@ from granular_slip.analysis.hstop.verdicts import (FLOWING, SLOWING, VERDICT_WIN
 from granular_slip.campaign import launch_tag, run_name
 from granular_slip.chute_run import ChuteRun, complete_run, lengthened, resume_point
 from granular_slip.config import RunConfig
-from granular_slip.presets import SOLVER_PRESETS
+from granular_slip.presets import CAMPAIGN_SOLVER
 from granular_slip.simulation import RunawayVelocity
 
 #: Longest observation of a bed still slowing, tilted from rest [s]: three times the observation.
@@ -85,14 +85,14 @@ LAUNCH = (30.0, 1.0)
 #: two seconds at 0.12-0.15 m/s; the 26 deg bed was still slowing at 0.15 m/s (data/README.md).
 OBSERVATION_AFTER_LAUNCH = 6.0
 #: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
-#: in the paper campaign's 20 d cell with its ``fast`` solver preset; 2 s of observation after the
+#: in the paper campaign's 20 d cell with its solver (CAMPAIGN_SOLVER); 2 s of observation after the
 #: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, data/README.md). Its averaging
 #: window only sets the frames a trial keeps; the verdict reads the series (VERDICT_WINDOW).
 HSTOP_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5, "density": 1000.0},
     "base": {"friction": 0.8},
     "chute": {"length": 20.0},
-    "solver": dict(SOLVER_PRESETS["fast"]),
+    "solver": dict(CAMPAIGN_SOLVER),
     "run": {"duration": 2.0, "settle_duration": 0.5, "averaging_window": 0.5, "sampling_interval": 0.01,
             "snapshot_interval": 0.5, "checkpoint_interval": 2000},
 }
