@@ -50,7 +50,8 @@ def _shear_exponents(rows):
 
 
 def _cell_check_variables():
-    """The paper base case in its 20 d cell at tolerance 1e-3 (the campaigns' solver) against the 40 d, tolerance 1e-4 probe."""
+    """The paper base case in its 20 d cell at tolerance 1e-3 (the campaigns' solver) against the
+    40 d, tolerance 1e-4 probe."""
     probe = read_rows(paths.PROCESSED / "probes" / "base_L40_tol1e-4" / "runs.csv")
     small, _ = scaling_family(read_rows(paths.runs_csv("paper")), base_columns("paper"))
     keys = ("length_small", "tolerance_small", "length_large", "tolerance_large", "cost_ratio", "slip_small",

@@ -70,6 +70,7 @@ def presets_markdown():
                             f"{small_percent(2 * entry['errors'][k]['uncertainty'])}" for k in observables)
         lines.append(f"| {preset} | {keys['dt_scaled']} | {keys['tolerance']:.0e} "
                      f"| {number(entry['wall_s_per_simulated_s']['mean'])} | {entry['sweeps_per_step']['mean']:.0f} "
-                     f"| {small_percent(entry['unconverged_fraction']['mean'])} | {number(entry['mean_overlap_d']['mean'], 2)} "
+                     f"| {small_percent(entry['unconverged_fraction']['mean'])} "
+                     f"| {number(entry['mean_overlap_d']['mean'], 2)} "
                      f"| {errors} |")
     return "\n".join(lines) + "\n"
