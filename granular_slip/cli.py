@@ -97,7 +97,7 @@ def run_config(config_path, output, *, resume, progress, preset=None):
         Show a progress bar; None shows it only on a terminal.
     preset : str, optional
         A key of `granular_slip.presets.SOLVER_PRESETS`: replaces the file's
-        time step, theta, tolerance and sweep cap.
+        time step, theta, tolerance, sweep cap and Anderson extrapolation.
 
     Returns
     -------
@@ -355,8 +355,8 @@ def build_parser():
     run.add_argument("-o", "--output", required=True, metavar="RUN.h5", help="the run file to write")
     run.add_argument("--resume", action="store_true", help="continue from RUN.h5.checkpoint, or lengthen a complete run from RUN.h5.end_state")
     run.add_argument("--preset", choices=tuple(SOLVER_PRESETS),
-                     help="solver preset replacing the file's dt, theta, tolerance and sweep cap "
-                          "(measured cost and error: bench/RESULTS.md)")
+                     help="solver preset replacing the file's dt, theta, tolerance, sweep cap and "
+                          "extrapolation (measured cost and error: bench/RESULTS.md)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="show a progress bar (default: only on a terminal)")
     run.set_defaults(handler=_run)
