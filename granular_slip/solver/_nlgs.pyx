@@ -1,6 +1,6 @@
 # Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
 # velocity form: body velocities always include every current impulse.
-from libc.math cimport fabs, sqrt
+from libc.math cimport INFINITY, fabs, sqrt
 import numpy as np
 
 from granular_slip._typedefs cimport float64_t, int64_t
@@ -294,6 +294,10 @@ cdef Py_ssize_t _sweep(
 
 # relative Tikhonov weight of Anderson's least-squares problem
 cdef float64_t _ANDERSON_REGULARIZATION = 1e-10
+# a solve drops the extrapolation after this many checks in a row whose first norm is within
+# _ANDERSON_PLATEAU of the previous check's: a plateau, not a convergence
+cdef Py_ssize_t _ANDERSON_PLATEAU_CHECKS = 3
+cdef float64_t _ANDERSON_PLATEAU = 1e-3
 
 
 cdef class Anderson:
@@ -531,10 +535,14 @@ def solve(
     extrapolation (see `Anderson`): the stop test still judges each sweep's own
     updates, so a converged step meets the same criterion; with skipping, the
     extrapolation mixes the skipped contacts' kept impulses too, and only a
-    full sweep can stop the loop, as without it.
+    full sweep can stop the loop, as without it. A solve whose first norm stays
+    on a plateau (within 1 % over three checks in a row) goes on without
+    extrapolation: a drift in the null space of the contact operator (two points
+    of a resting face trading tangential impulse until one reaches its cone)
+    converges under plain sweeps, and every extrapolation undoes part of it.
     """
-    cdef Py_ssize_t sweep = 0, updates = 0
-    cdef float64_t first = 0.0, second = 0.0
+    cdef Py_ssize_t sweep = 0, updates = 0, plateau_checks = 0
+    cdef float64_t first = 0.0, second = 0.0, previous = INFINITY
     cdef bint converged = False, full = True, checking, peaks_met = True
     cdef SweepSums sums
     cdef bint accelerated = anderson is not None
@@ -570,6 +578,13 @@ def solve(
                     full = True
                 else:
                     full = not skip_zero
+                if sweep >= check_interval and fabs(first - previous) < _ANDERSON_PLATEAU * first:
+                    plateau_checks += 1
+                    if plateau_checks >= _ANDERSON_PLATEAU_CHECKS:
+                        accelerated = False
+                else:
+                    plateau_checks = 0
+                previous = first
             if accelerated and sweep + 1 < max_iterations:
                 anderson.step(rows, pair, velocities, inverse_mass)
     norms[0] = first

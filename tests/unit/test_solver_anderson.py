@@ -3,7 +3,7 @@ NumPy oracle, and its defining property on a linear problem."""
 import numpy as np
 import pytest
 
-from granular_slip import Simulation
+from granular_slip import Simulation, SolverSettings
 from granular_slip.solver import _nlgs, reference
 from tests.conftest import deposit_scene
 
@@ -94,3 +94,40 @@ def test_anderson_solves_a_linear_column_in_as_many_sweeps_as_unknowns():
     plain, converged, _ = _nlgs.solve(rows, pair, v, inverse_mass, order, False, 1e-12, 1000, _nlgs.CRITERION_QUAD,
                                       1.0, False, 1, np.zeros(2))
     assert plain > 3 * done
+
+
+def _resting_grains(settings):
+    """Ten elongated pentagons dropped 1 mm onto a frictional base (the README's example)."""
+    from granular_slip import Scene
+    from granular_slip.geometry import elliptic_polygon
+
+    scene = Scene(gravity=(0.0, -9.81), periodic_length=0.02)
+    scene.add_wall(point=(0.0, 0.0), normal=(0.0, 1.0), material="base")
+    for k in range(10):
+        scene.add_polygon(elliptic_polygon(5, 1.5, 1e-3), (2e-3 * k + 1e-3, 1e-3), angle=0.3 * k,
+                          density=1000.0, material="grain")
+    scene.contact_law("grain", "grain", friction=0.3, restitution=0.0)
+    scene.contact_law("grain", "base", friction=0.8)
+    return Simulation(scene, dt=1e-4, theta=0.5, solver=settings)
+
+
+def test_a_drift_of_indeterminate_friction_converges_as_under_plain_sweeps():
+    # step 406 of the settling grains: two base points of one resting face trade tangential impulse
+    # (a direction of the operator's null space) at a constant rate per sweep until one reaches its
+    # cone, ~650 plain sweeps; extrapolating that plateau undoes the drift (this step never converged
+    # in 20000 sweeps), so the solve drops the extrapolation once its norm stays on a plateau
+    plain_settings = SolverSettings(tolerance=1e-4, max_iterations=20000)
+    settling = _resting_grains(plain_settings)
+    settling.run(405)
+    state = settling.checkpoint()
+    sweeps = {}
+    for name, settings in (("plain", plain_settings),
+                           ("anderson", SolverSettings(tolerance=1e-4, max_iterations=20000, anderson_memory=3,
+                                                       anderson_period=2))):
+        sim = _resting_grains(settings)
+        sim.restore(state)
+        stats = sim.run(1)
+        assert stats.n_unconverged == 0, name
+        sweeps[name] = int(stats.iterations[0])
+    assert sweeps["plain"] > 500  # the drift is there
+    assert sweeps["anderson"] <= 1.1 * sweeps["plain"] + 50
