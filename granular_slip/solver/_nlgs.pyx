@@ -1,6 +1,6 @@
 # Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
 # velocity form: body velocities always include every current impulse.
-from libc.math cimport INFINITY, fabs, sqrt
+from libc.math cimport fabs, sqrt
 import numpy as np
 
 from granular_slip._typedefs cimport float64_t, int64_t
@@ -294,10 +294,8 @@ cdef Py_ssize_t _sweep(
 
 # relative Tikhonov weight of Anderson's least-squares problem
 cdef float64_t _ANDERSON_REGULARIZATION = 1e-10
-# a solve drops the extrapolation after this many checks in a row whose first norm is within
-# _ANDERSON_PLATEAU of the previous check's: a plateau, not a convergence
-cdef Py_ssize_t _ANDERSON_PLATEAU_CHECKS = 3
-cdef float64_t _ANDERSON_PLATEAU = 1e-3
+# largest extrapolation |dG gamma| taken, in units of the last sweeps' change |f|
+cdef float64_t _ANDERSON_MAX_JUMP = 1000.0
 
 
 cdef class Anderson:
@@ -311,9 +309,14 @@ cdef class Anderson:
 
     over the last ``memory`` differences, projected back on the Coulomb cones;
     with ``period`` p > 1, GS is p sweeps (the extrapolation comes every p-th sweep).
-    Safeguard: when |f_k| exceeds |f_{k-1}| the differences are dropped and the
-    next sweep starts from g_k (restarted Anderson; the active set of the
-    Coulomb law changes under the extrapolation and can stall it otherwise).
+    Safeguards: when |f_k| exceeds |f_{k-1}|, or the extrapolation would move
+    the impulses by more than ``_ANDERSON_MAX_JUMP`` |f_k|, the differences are
+    dropped and the next sweep starts from g_k (restarted Anderson). The active
+    set of the Coulomb law changes under the extrapolation and can stall it
+    otherwise; and a drift the differences cannot see (two points of a resting
+    face trading tangential impulse in the null space of the contact operator,
+    at a constant rate per sweep until one reaches its cone) makes gamma and the
+    jump huge, undoing the drift at every extrapolation.
     The body velocities are affine in the impulses, so they are mixed with the
     same weights and corrected for the projection: they keep including every
     impulse exactly.
@@ -414,7 +417,7 @@ cdef class Anderson:
         """After a sweep: store its differences and move ``rows`` and ``velocities`` to the
         extrapolated iterate."""
         cdef Py_ssize_t k, c, a, col, n = self.n, nv = self.nv, m = rows.shape[0]
-        cdef float64_t g, f, df, dot_new, dot_f, rn, rt, rn_p, rt_p, mu, f_norm2 = 0.0
+        cdef float64_t g, f, df, dot_new, dot_f, rn, rt, rn_p, rt_p, mu, jump, f_norm2 = 0.0
         cdef bint grew
         self.sweeps += 1
         if self.sweeps % self.period != 0:
@@ -457,6 +460,15 @@ cdef class Anderson:
             self.rhs[a] = dot_f
         if not self._solve_gamma():
             # degenerate differences
+            self._restart()
+            return
+        jump = 0.0
+        for k in range(n):
+            g = 0.0
+            for a in range(self.count):
+                g += self.gamma[a] * self.d_g[a, k]
+            jump += g * g
+        if jump > _ANDERSON_MAX_JUMP * _ANDERSON_MAX_JUMP * f_norm2:
             self._restart()
             return
         for k in range(n):
@@ -535,14 +547,10 @@ def solve(
     extrapolation (see `Anderson`): the stop test still judges each sweep's own
     updates, so a converged step meets the same criterion; with skipping, the
     extrapolation mixes the skipped contacts' kept impulses too, and only a
-    full sweep can stop the loop, as without it. A solve whose first norm stays
-    on a plateau (within 1 % over three checks in a row) goes on without
-    extrapolation: a drift in the null space of the contact operator (two points
-    of a resting face trading tangential impulse until one reaches its cone)
-    converges under plain sweeps, and every extrapolation undoes part of it.
+    full sweep can stop the loop, as without it.
     """
-    cdef Py_ssize_t sweep = 0, updates = 0, plateau_checks = 0
-    cdef float64_t first = 0.0, second = 0.0, previous = INFINITY
+    cdef Py_ssize_t sweep = 0, updates = 0
+    cdef float64_t first = 0.0, second = 0.0
     cdef bint converged = False, full = True, checking, peaks_met = True
     cdef SweepSums sums
     cdef bint accelerated = anderson is not None
@@ -578,13 +586,6 @@ def solve(
                     full = True
                 else:
                     full = not skip_zero
-                if sweep >= check_interval and fabs(first - previous) < _ANDERSON_PLATEAU * first:
-                    plateau_checks += 1
-                    if plateau_checks >= _ANDERSON_PLATEAU_CHECKS:
-                        accelerated = False
-                else:
-                    plateau_checks = 0
-                previous = first
             if accelerated and sweep + 1 < max_iterations:
                 anderson.step(rows, pair, velocities, inverse_mass)
     norms[0] = first

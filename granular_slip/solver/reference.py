@@ -139,8 +139,9 @@ def anderson_gauss_seidel(bodies, normals, arms, offsets_cn, friction, velocitie
     f = g - x: if |f| grew since the last extrapolation the history restarts from (x, g);
     otherwise x <- g - dG gamma with gamma the least-squares solution of dF gamma = f
     (normal equations, Tikhonov weight 1e-10 of their trace) over the last ``memory``
-    differences dF, dG of the history, clipped to r_n >= 0, |r_t| <= mu r_n. The velocities
-    are recomputed from the impulses.
+    differences dF, dG of the history, clipped to r_n >= 0, |r_t| <= mu r_n, unless
+    |dG gamma| > 1000 |f|, which restarts the history too. The velocities are recomputed
+    from the impulses.
 
     Parameters
     ----------
@@ -184,6 +185,10 @@ def anderson_gauss_seidel(bodies, normals, arms, offsets_cn, friction, velocitie
         d_g = np.diff(np.array(history_g), axis=0).T
         gram = d_f.T @ d_f
         gamma = np.linalg.solve(gram + 1e-10 * np.trace(gram) * np.eye(gram.shape[0]), d_f.T @ f)
+        if np.sum((d_g @ gamma) ** 2) > 1000.0 ** 2 * (f @ f):
+            history_f, history_g = [f], [g]
+            x = impulses.copy()
+            continue
         mixed = (g - d_g @ gamma).reshape(-1, 2)
         normal = np.maximum(mixed[:, 0], 0.0)
         x = np.column_stack([normal, np.clip(mixed[:, 1], -friction * normal, friction * normal)])

@@ -114,8 +114,9 @@ def _resting_grains(settings):
 def test_a_drift_of_indeterminate_friction_converges_as_under_plain_sweeps():
     # step 406 of the settling grains: two base points of one resting face trade tangential impulse
     # (a direction of the operator's null space) at a constant rate per sweep until one reaches its
-    # cone, ~650 plain sweeps; extrapolating that plateau undoes the drift (this step never converged
-    # in 20000 sweeps), so the solve drops the extrapolation once its norm stays on a plateau
+    # cone, ~650 plain sweeps; the differences cannot see a constant drift, the least-squares weights
+    # and the jump grow huge and undo it (this step never converged in 20000 sweeps), so an
+    # extrapolation larger than 1000 times the sweeps' own change restarts the history instead
     plain_settings = SolverSettings(tolerance=1e-4, max_iterations=20000)
     settling = _resting_grains(plain_settings)
     settling.run(405)
