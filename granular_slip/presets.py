@@ -24,7 +24,7 @@ runaway guard, half a diameter relative to the local flow, is in
   the steps at the cap (1e-6 leaves about 3 %).
 
 Each preset extrapolates the impulses between sweeps (`ANDERSON`): the same
-criterion is met in 4.4-5.3 times fewer sweeps and 2.4-3.2 times less time, and
+criterion is met in 3.6-5.3 times fewer sweeps and 2-3 times less time, and
 no window average moves beyond the replica scatter
 (``data/processed/convergence/presets_front.json``). The campaigns and h_stop
 brackets run `CAMPAIGN_SOLVER`, plain Gauss-Seidel at ``fast``'s tolerance,
