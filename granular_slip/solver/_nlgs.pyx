@@ -464,18 +464,14 @@ cdef class Anderson:
             return
         jump = 0.0
         for k in range(n):
-            g = 0.0
-            for a in range(self.count):
-                g += self.gamma[a] * self.d_g[a, k]
-            jump += g * g
-        if jump > _ANDERSON_MAX_JUMP * _ANDERSON_MAX_JUMP * f_norm2:
-            self._restart()
-            return
-        for k in range(n):
             g = self.g_last[k]
             for a in range(self.count):
                 g -= self.gamma[a] * self.d_g[a, k]
             self.x[k] = g
+            jump += (g - self.g_last[k]) * (g - self.g_last[k])
+        if jump > _ANDERSON_MAX_JUMP * _ANDERSON_MAX_JUMP * f_norm2:
+            self._restart()
+            return
         for k in range(nv):
             for c in range(3):
                 g = self.v_last[k, c]
