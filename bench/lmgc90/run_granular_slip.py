@@ -2,6 +2,7 @@
 
     python bench/lmgc90/run_granular_slip.py DEPOSIT.npz --duration S --out OUT.npz
         [--contact-configuration start|predicted] [--sweep-order ORDER] [--alert M]
+        [--check-interval N] [--no-skip-zero]
         [--anderson-memory M --anderson-period P] ...
 
 The scene is built from the archive's exact bodies and state at the tilt (not regenerated from the
@@ -38,6 +39,10 @@ def parse(argv):
     parser.add_argument("--alert", type=float, help="alert distance [m] (default: the deposit's)")
     parser.add_argument("--contact-configuration", choices=CONTACT_CONFIGURATIONS, default="start")
     parser.add_argument("--sweep-order", choices=SWEEP_ORDERS, default=SolverSettings().sweep_order)
+    parser.add_argument("--check-interval", type=int, default=SolverSettings().check_interval,
+                        help="sweeps between convergence checks")
+    parser.add_argument("--skip-zero", action=argparse.BooleanOptionalAction, default=SolverSettings().skip_zero,
+                        help="visit contacts whose impulse stays zero less often (--no-skip-zero: every sweep)")
     parser.add_argument("--anderson-memory", type=int, default=0,
                         help="Anderson extrapolation of the impulses over this many differences (0: plain)")
     parser.add_argument("--anderson-period", type=int, default=1, help="sweeps between two extrapolations")
@@ -63,7 +68,7 @@ def build(dep, args):
         tolerance=args.tolerance if args.tolerance is not None else float(dep["tolerance"]),
         max_iterations=args.max_sweeps if args.max_sweeps is not None else int(dep["max_iterations"]),
         criterion=args.criterion or str(dep["criterion"]), sweep_order=args.sweep_order,
-        anderson_memory=args.anderson_memory, anderson_period=args.anderson_period)
+        check_interval=args.check_interval, skip_zero=args.skip_zero, anderson_memory=args.anderson_memory, anderson_period=args.anderson_period)
     alert = args.alert if args.alert is not None else float(dep["alert"])
     dt = args.dt if args.dt is not None else float(dep["dt"])
     return Simulation(scene, dt=dt, theta=float(dep["theta"]), solver=solver, alert_distance=alert,
@@ -162,7 +167,7 @@ def main(argv=None):
     settings = {"engine": "granular_slip", "dt": dt, "theta": sim.theta, "norm": s.criterion,
                 "tolerance": s.tolerance, "max_sweeps": s.max_iterations, "alert": sim.alert_distance,
                 "contact_configuration": sim.contact_configuration, "sweep_order": s.sweep_order,
-                "anderson_memory": s.anderson_memory, "anderson_period": s.anderson_period,
+                "check_interval": s.check_interval, "skip_zero": s.skip_zero, "anderson_memory": s.anderson_memory, "anderson_period": s.anderson_period,
                 "max_displacement": sim.max_displacement, "duration": args.duration, "flow_steps": flow_steps,
                 "sample_every": counts["sampling_interval"], "snapshot_every": counts["snapshot_interval"],
                 "window_steps": window_steps}
