@@ -2,7 +2,8 @@
 
 Every ``granular_slip/**/_*.pyx`` file becomes one extension module. Compiler
 directives are set here once; ``GRANULAR_SLIP_DEBUG=1`` turns bounds checking,
-negative indexing and division checks back on for debugging.
+negative indexing and division checks back on for debugging. The kernels are built with OpenMP
+(the solver's two-thread sweep).
 """
 import os
 from pathlib import Path
@@ -33,7 +34,8 @@ def _extensions():
                 [str(pyx)],
                 include_dirs=[np.get_include()],
                 define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
-                extra_compile_args=["-O3"] if not DEBUG else ["-O0", "-g"],
+                extra_compile_args=(["-O3"] if not DEBUG else ["-O0", "-g"]) + ["-fopenmp"],
+                extra_link_args=["-fopenmp"],
             )
         )
     return extensions

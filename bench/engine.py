@@ -67,6 +67,9 @@ VARIANTS = {
     "anderson_2_period_3": SolverSettings(**_CAP, anderson_memory=2, anderson_period=3),
     "anderson_3_period_2_check_every_5": SolverSettings(**_CAP, anderson_memory=3, anderson_period=2,
                                                          check_interval=5),
+    # the sweep on two threads (two strips of the chute at once, then the contacts between them)
+    "anderson_3_period_2_threads_2": SolverSettings(**_CAP, anderson_memory=3, anderson_period=2, threads=2),
+    "default_threads_2": SolverSettings(**_CAP, threads=2),
 }
 
 

@@ -79,7 +79,7 @@ def chute_simulation(config, solver=None):
     ----------
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
-        Overrides the config's [solver] tolerance, cap, criterion and Anderson extrapolation;
+        Overrides the config's [solver] tolerance, cap, criterion, Anderson extrapolation and threads;
         the alert distance, the runaway guard and the contact configuration are the config's
         (``solver.alert_scaled``, ``solver.max_displacement``, ``solver.contact_configuration``).
     """
@@ -87,7 +87,7 @@ def chute_simulation(config, solver=None):
         numerics = config.solver
         solver = SolverSettings(tolerance=numerics.tolerance, max_iterations=numerics.max_iterations,
                                 criterion=numerics.criterion, anderson_memory=numerics.anderson_memory or 0,
-                                anderson_period=numerics.anderson_period or 1)
+                                anderson_period=numerics.anderson_period or 1, threads=numerics.threads or 1)
     scene = chute_scene(config)
     options = {}
     if config.solver.alert_scaled is not None:

@@ -270,6 +270,9 @@ class SolverSection(_Section):
         >= 0 (``SolverSettings.anderson_memory``); None (the default) or 0: plain Gauss-Seidel.
     anderson_period : int or None
         Sweeps between two extrapolations, >= 1; None (the default): 1.
+    threads : int or None
+        Threads of the Gauss-Seidel sweep, 1 or 2 (``SolverSettings.threads``: with 2, another
+        sweep order, the same run on any machine); None (the default): 1.
     """
 
     section: ClassVar[str] = "solver"
@@ -285,6 +288,7 @@ class SolverSection(_Section):
     start_at_tilt: str | None = _choice(None, "warm", "cold", optional=True)
     anderson_memory: int | None = _integer(None, ge=0, optional=True)
     anderson_period: int | None = _integer(None, ge=1, optional=True)
+    threads: int | None = _integer(None, ge=1, le=2, optional=True)
 
     def __post_init__(self):
         if self.dt is not None and self.dt_scaled is not None:

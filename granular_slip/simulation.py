@@ -270,14 +270,14 @@ class Simulation:
         contacts = self.detector.detect(positions, angles, alert, velocities=begin[:n], horizon=horizon,
                                         motion=motion)
         toc = time.perf_counter()
-        contacts = self.solver.in_sweep_order(contacts)
+        contacts, segments = self.solver.in_sweep_order(contacts, positions, self.scene.periodic_length)
         materials0 = self._side_materials[contacts.bodies[:, 0]]
         materials1 = self.scene.body_materials[contacts.bodies[:, 1]]
         friction = np.ascontiguousarray(self.scene.friction[materials0, materials1])
         restitution = np.ascontiguousarray(self.scene.restitution[materials0, materials1])
         self._state += self._gravity_step
         report = self.solver.solve(contacts, friction, restitution, begin, self._state,
-                                   self._inverse_mass, self.dt, gap_theta)
+                                   self._inverse_mass, self.dt, gap_theta, segments)
         self.timings["detection"] += toc - tic
         self.timings["solver"] += time.perf_counter() - toc
         mean = (1.0 - self.theta) * begin[:n] + self.theta * self._state[:n]

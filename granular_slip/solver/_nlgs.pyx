@@ -1,9 +1,21 @@
 # Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
 # velocity form: body velocities always include every current impulse.
+from cython.parallel cimport parallel, threadid
 from libc.math cimport fabs, sqrt
 import numpy as np
 
 from granular_slip._typedefs cimport float64_t, int64_t
+
+cdef extern from *:
+    """
+    /* an orphaned barrier: binds to the parallel region of its caller */
+    static inline void _nlgs_barrier(void) {
+    #ifdef _OPENMP
+    #pragma omp barrier
+    #endif
+    }
+    """
+    void _nlgs_barrier() noexcept nogil
 
 # columns of one packed contact row (one cache line pair per contact)
 cdef enum:
@@ -156,9 +168,12 @@ cdef inline void _apply(
     v[j, 0] += px * mj
     v[j, 1] += py * mj
     v[j, 2] += (rows[k, AJ] * dn + rows[k, BJ] * dt) * inverse_mass[j, 1]
-    v[i, 0] -= px * mi
-    v[i, 1] -= py * mi
-    v[i, 2] -= (rows[k, AI] * dn + rows[k, BI] * dt) * inverse_mass[i, 1]
+    if mi != 0.0:
+        # the static wall body (side i, zero inverse mass) is never written: two threads
+        # sweeping wall contacts at once share no written row
+        v[i, 0] -= px * mi
+        v[i, 1] -= py * mi
+        v[i, 2] -= (rows[k, AI] * dn + rows[k, BI] * dt) * inverse_mass[i, 1]
 
 
 def apply_impulses(
@@ -200,22 +215,26 @@ cdef struct SweepSums:
 
 cdef Py_ssize_t _sweep(
     float64_t[:, ::1] rows, const int64_t[:, ::1] pair, float64_t[:, ::1] velocities,
-    const float64_t[:, ::1] inverse_mass, const int64_t[::1] order, bint reverse, bint full,
-    bint skip_zero, bint checking, float64_t relaxation, Py_ssize_t sweep, SweepSums* sums,
+    const float64_t[:, ::1] inverse_mass, const int64_t[::1] order, Py_ssize_t start, Py_ssize_t stop,
+    bint reverse, bint full, bint skip_zero, bint checking, float64_t relaxation, Py_ssize_t sweep,
+    SweepSums* sums,
 ) noexcept nogil:
-    """One Gauss-Seidel sweep; returns the contact updates done, fills ``sums`` when checking."""
-    cdef Py_ssize_t m = rows.shape[0], s, k, i, j, updates = 0
+    """One Gauss-Seidel sweep over ``order[start:stop]`` (backwards if ``reverse``); returns the
+    contact updates done, fills ``sums`` when checking (accumulated locally: a thread writes
+    its caller's memory once)."""
+    cdef Py_ssize_t s, k, i, j, updates = 0
     cdef float64_t nx, ny, dvx, dvy, un, ut, rn0, rt0, rn, rt, fn, ft, wnn, wnt, wtt, mu
     cdef float64_t dn, dt, dvn, dvt, ren, ret, wrn, wrt, dvdv, rr
-    sums.dvdv = 0.0
-    sums.dvdvrr = 0.0
-    sums.max_dvdv = 0.0
-    sums.max_dvdvrr = 0.0
-    sums.wrwr = 0.0
-    sums.wrr = 0.0
-    sums.n_active = 0.0
-    for s in range(m):
-        k = order[m - 1 - s] if reverse else order[s]
+    cdef SweepSums local
+    local.dvdv = 0.0
+    local.dvdvrr = 0.0
+    local.max_dvdv = 0.0
+    local.max_dvdvrr = 0.0
+    local.wrwr = 0.0
+    local.wrr = 0.0
+    local.n_active = 0.0
+    for s in range(start, stop):
+        k = order[start + stop - 1 - s] if reverse else order[s]
         if rows[k, ACTIVE] == 0.0:
             continue
         if not full and rows[k, SKIP_UNTIL] > sweep:
@@ -269,27 +288,44 @@ cdef Py_ssize_t _sweep(
         ret = 0.5 * (rt + rt0)
         if ren == 0.0 and ret == 0.0:
             continue
-        sums.n_active += 1.0
+        local.n_active += 1.0
         dvn = wnn * dn + wnt * dt
         dvt = wnt * dn + wtt * dt
         dvdv = dvn * dvn + dvt * dvt
         rr = ren * ren + ret * ret
-        sums.dvdv += dvdv
-        sums.dvdvrr += dvdv * rr
-        if dvdv > sums.max_dvdv:
-            sums.max_dvdv = dvdv
-        if dvdv * rr > sums.max_dvdvrr:
-            sums.max_dvdvrr = dvdv * rr
+        local.dvdv += dvdv
+        local.dvdvrr += dvdv * rr
+        if dvdv > local.max_dvdv:
+            local.max_dvdv = dvdv
+        if dvdv * rr > local.max_dvdvrr:
+            local.max_dvdvrr = dvdv * rr
         # |W r|^2 and r.W r averaged over the impulses before and after
         wrn = wnn * rn0 + wnt * rt0
         wrt = wnt * rn0 + wtt * rt0
-        sums.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
-        sums.wrr += 0.5 * (wrn * rn0 + wrt * rt0)
+        local.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+        local.wrr += 0.5 * (wrn * rn0 + wrt * rt0)
         wrn = wnn * rn + wnt * rt
         wrt = wnt * rn + wtt * rt
-        sums.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
-        sums.wrr += 0.5 * (wrn * rn + wrt * rt)
+        local.wrwr += 0.5 * (wrn * wrn + wrt * wrt)
+        local.wrr += 0.5 * (wrn * rn + wrt * rt)
+    sums[0] = local
     return updates
+
+
+cdef void _combine(SweepSums* parts, Py_ssize_t n, SweepSums* sums) noexcept nogil:
+    """The sums of a sweep from those of its ``n`` segments, added in segment order."""
+    cdef Py_ssize_t q
+    sums[0] = parts[0]
+    for q in range(1, n):
+        sums.dvdv += parts[q].dvdv
+        sums.dvdvrr += parts[q].dvdvrr
+        sums.wrwr += parts[q].wrwr
+        sums.wrr += parts[q].wrr
+        sums.n_active += parts[q].n_active
+        if parts[q].max_dvdv > sums.max_dvdv:
+            sums.max_dvdv = parts[q].max_dvdv
+        if parts[q].max_dvdvrr > sums.max_dvdvrr:
+            sums.max_dvdvrr = parts[q].max_dvdvrr
 
 
 # relative Tikhonov weight of Anderson's least-squares problem
@@ -321,6 +357,11 @@ cdef class Anderson:
     same weights and corrected for the projection: they keep including every
     impulse exactly.
 
+    The passes over the impulses and velocities run in ``splits`` fixed halves
+    (1 or 2, set by ``begin``), on the threads of the solve's parallel region:
+    the sums add the halves' in order, so any number of threads gives the same
+    arithmetic.
+
     Parameters
     ----------
     memory : int
@@ -331,11 +372,13 @@ cdef class Anderson:
         Sweeps between extrapolations, >= 1.
     """
 
-    cdef Py_ssize_t memory, count, head, n, nv, period, sweeps
+    cdef readonly Py_ssize_t period
+    cdef Py_ssize_t memory, count, head, col, n, nv, splits
     cdef bint started
-    cdef float64_t f_norm2_last
+    cdef int restarting
+    cdef float64_t f_norm2, f_norm2_last
     cdef float64_t[::1] x, f_last, g_last, gamma, rhs
-    cdef float64_t[:, ::1] v_last, d_f, d_g, gram, factor
+    cdef float64_t[:, ::1] v_last, d_f, d_g, gram, factor, partial
     cdef float64_t[:, :, ::1] d_v
 
     def __init__(self, Py_ssize_t memory, Py_ssize_t n_contacts, Py_ssize_t n_velocity_rows,
@@ -355,27 +398,35 @@ cdef class Anderson:
         self.factor = np.zeros((memory, memory))
         self.gamma = np.zeros(memory)
         self.rhs = np.zeros(memory)
+        self.partial = np.zeros((2, 2 * memory + 1))
 
-    cdef void begin(self, const float64_t[:, ::1] rows) noexcept nogil:
-        """Record the impulses the first sweep starts from."""
+    cdef void begin(self, const float64_t[:, ::1] rows, Py_ssize_t splits) noexcept nogil:
+        """Record the impulses the first sweep starts from; the passes run in ``splits`` halves."""
         cdef Py_ssize_t k
         for k in range(rows.shape[0]):
             self.x[2 * k] = rows[k, RN]
             self.x[2 * k + 1] = rows[k, RT]
+        self.splits = splits
         self.count = 0
         self.head = 0
         self.started = False
-        self.sweeps = 0
         self.f_norm2_last = 0.0
 
-    cdef void _restart(self) noexcept nogil:
+    cdef inline bint _mine(self, Py_ssize_t half, Py_ssize_t tid, Py_ssize_t n_threads) noexcept nogil:
+        """Whether this thread does the given half of a pass."""
+        return half < self.splits and (n_threads == 1 or half == tid)
+
+    cdef void _restart(self, Py_ssize_t tid, Py_ssize_t n_threads) noexcept nogil:
         """Drop the differences; the next sweep starts from the last one's result g_k."""
-        cdef Py_ssize_t a
-        self.started = True
-        self.count = 0
-        self.head = 0
-        for a in range(self.n):
-            self.x[a] = self.g_last[a]
+        cdef Py_ssize_t a, t
+        for t in range(2):
+            if self._mine(t, tid, n_threads):
+                for a in range(t * self.n // self.splits, (t + 1) * self.n // self.splits):
+                    self.x[a] = self.g_last[a]
+        if tid == 0:
+            self.started = True
+            self.count = 0
+            self.head = 0
 
     cdef bint _solve_gamma(self) noexcept nogil:
         """gamma of the regularized normal equations by Cholesky; False if not positive."""
@@ -412,89 +463,135 @@ cdef class Anderson:
 
     cdef void step(
         self, float64_t[:, ::1] rows, const int64_t[:, ::1] pair, float64_t[:, ::1] velocities,
-        const float64_t[:, ::1] inverse_mass,
+        const float64_t[:, ::1] inverse_mass, const int64_t[::1] order, const int64_t* bounds,
+        Py_ssize_t tid, Py_ssize_t n_threads,
     ) noexcept nogil:
         """After a sweep: store its differences and move ``rows`` and ``velocities`` to the
-        extrapolated iterate."""
-        cdef Py_ssize_t k, c, a, col, n = self.n, nv = self.nv, m = rows.shape[0]
-        cdef float64_t g, f, df, dot_new, dot_f, rn, rt, rn_p, rt_p, mu, jump, f_norm2 = 0.0
-        cdef bint grew
-        self.sweeps += 1
-        if self.sweeps % self.period != 0:
-            return
+        extrapolated iterate. Called by every thread of the region (``tid`` of ``n_threads``);
+        the projection visits the four segments of ``order`` (``bounds``) as the sweeps do."""
+        cdef Py_ssize_t k, c, a, t, q, phase, lo, hi, n = self.n, nv = self.nv, col
+        cdef Py_ssize_t h, memory = self.memory
+        cdef float64_t g, f, df, dot_new, dot_f, rn, rt, rn_p, rt_p, mu, jump, total
+        cdef bint started = self.started
+        # the last sweep's differences, its |f|^2 by halves
         col = self.head
-        for k in range(m):
-            for c in range(2):
-                g = rows[k, RN + c]
-                f = g - self.x[2 * k + c]
-                if self.started:
-                    self.d_f[col, 2 * k + c] = f - self.f_last[2 * k + c]
-                    self.d_g[col, 2 * k + c] = g - self.g_last[2 * k + c]
-                self.f_last[2 * k + c] = f
-                self.g_last[2 * k + c] = g
-                f_norm2 += f * f
-        for k in range(nv):
-            for c in range(3):
-                if self.started:
-                    self.d_v[col, k, c] = velocities[k, c] - self.v_last[k, c]
-                self.v_last[k, c] = velocities[k, c]
-        grew = self.started and f_norm2 > self.f_norm2_last
-        self.f_norm2_last = f_norm2
-        if not self.started or grew:
+        for t in range(2):
+            if not self._mine(t, tid, n_threads):
+                continue
+            total = 0.0
+            for k in range(t * (n // 2) // self.splits, (t + 1) * (n // 2) // self.splits):
+                for c in range(2):
+                    g = rows[k, RN + c]
+                    f = g - self.x[2 * k + c]
+                    if started:
+                        self.d_f[col, 2 * k + c] = f - self.f_last[2 * k + c]
+                        self.d_g[col, 2 * k + c] = g - self.g_last[2 * k + c]
+                    self.f_last[2 * k + c] = f
+                    self.g_last[2 * k + c] = g
+                    total += f * f
+            self.partial[t, 0] = total
+            for k in range(t * nv // self.splits, (t + 1) * nv // self.splits):
+                for c in range(3):
+                    if started:
+                        self.d_v[col, k, c] = velocities[k, c] - self.v_last[k, c]
+                    self.v_last[k, c] = velocities[k, c]
+        _nlgs_barrier()
+        if tid == 0:
+            self.f_norm2 = self.partial[0, 0] + (self.partial[1, 0] if self.splits == 2 else 0.0)
             # first sweep, or the residual grew: no differences yet
-            self._restart()
+            self.restarting = not started or self.f_norm2 > self.f_norm2_last
+            self.f_norm2_last = self.f_norm2
+            if not self.restarting:
+                if self.count < memory:
+                    self.count += 1
+                self.head = (self.head + 1) % memory
+        _nlgs_barrier()
+        if self.restarting:
+            self._restart(tid, n_threads)
             return
-        if self.count < self.memory:
-            self.count += 1
-        self.head = (self.head + 1) % self.memory
-        # the new column's products with every kept column, and the right-hand side
-        for a in range(self.count):
-            dot_new = 0.0
-            dot_f = 0.0
-            for k in range(n):
-                df = self.d_f[a, k]
-                dot_new += df * self.d_f[col, k]
-                dot_f += df * self.f_last[k]
-            self.gram[a, col] = dot_new
-            self.gram[col, a] = dot_new
-            self.rhs[a] = dot_f
-        if not self._solve_gamma():
+        h = self.count
+        # the new column's products with every kept column, and the right-hand side, by halves
+        for t in range(2):
+            if not self._mine(t, tid, n_threads):
+                continue
+            lo = t * n // self.splits
+            hi = (t + 1) * n // self.splits
+            for a in range(h):
+                dot_new = 0.0
+                dot_f = 0.0
+                for k in range(lo, hi):
+                    df = self.d_f[a, k]
+                    dot_new += df * self.d_f[col, k]
+                    dot_f += df * self.f_last[k]
+                self.partial[t, 1 + a] = dot_new
+                self.partial[t, 1 + memory + a] = dot_f
+        _nlgs_barrier()
+        if tid == 0:
+            for a in range(h):
+                dot_new = self.partial[0, 1 + a] + (self.partial[1, 1 + a] if self.splits == 2 else 0.0)
+                self.gram[a, col] = dot_new
+                self.gram[col, a] = dot_new
+                self.rhs[a] = (self.partial[0, 1 + memory + a]
+                               + (self.partial[1, 1 + memory + a] if self.splits == 2 else 0.0))
             # degenerate differences
-            self._restart()
+            self.restarting = not self._solve_gamma()
+        _nlgs_barrier()
+        if self.restarting:
+            self._restart(tid, n_threads)
             return
-        jump = 0.0
-        for k in range(n):
-            g = self.g_last[k]
-            for a in range(self.count):
-                g -= self.gamma[a] * self.d_g[a, k]
-            self.x[k] = g
-            jump += (g - self.g_last[k]) * (g - self.g_last[k])
-        if jump > _ANDERSON_MAX_JUMP * _ANDERSON_MAX_JUMP * f_norm2:
-            self._restart()
+        for t in range(2):
+            if not self._mine(t, tid, n_threads):
+                continue
+            jump = 0.0
+            for k in range(t * n // self.splits, (t + 1) * n // self.splits):
+                g = self.g_last[k]
+                for a in range(h):
+                    g -= self.gamma[a] * self.d_g[a, k]
+                self.x[k] = g
+                jump += (g - self.g_last[k]) * (g - self.g_last[k])
+            self.partial[t, 0] = jump
+        _nlgs_barrier()
+        if tid == 0:
+            jump = self.partial[0, 0] + (self.partial[1, 0] if self.splits == 2 else 0.0)
+            self.restarting = jump > _ANDERSON_MAX_JUMP * _ANDERSON_MAX_JUMP * self.f_norm2
+        _nlgs_barrier()
+        if self.restarting:
+            self._restart(tid, n_threads)
             return
-        for k in range(nv):
-            for c in range(3):
-                g = self.v_last[k, c]
-                for a in range(self.count):
-                    g -= self.gamma[a] * self.d_v[a, k, c]
-                velocities[k, c] = g
-        # back on the cones; the velocities follow the projection
-        for k in range(m):
-            rn = self.x[2 * k]
-            rt = self.x[2 * k + 1]
-            mu = rows[k, MU]
-            rn_p = rn if rn > 0.0 else 0.0
-            rt_p = rt
-            if rt_p > mu * rn_p:
-                rt_p = mu * rn_p
-            elif rt_p < -mu * rn_p:
-                rt_p = -mu * rn_p
-            if rn_p != rn or rt_p != rt:
-                _apply(rows, k, pair[k, 0], pair[k, 1], velocities, inverse_mass, rn_p - rn, rt_p - rt)
-                self.x[2 * k] = rn_p
-                self.x[2 * k + 1] = rt_p
-            rows[k, RN] = rn_p
-            rows[k, RT] = rt_p
+        for t in range(2):
+            if not self._mine(t, tid, n_threads):
+                continue
+            for k in range(t * nv // self.splits, (t + 1) * nv // self.splits):
+                for c in range(3):
+                    g = self.v_last[k, c]
+                    for a in range(h):
+                        g -= self.gamma[a] * self.d_v[a, k, c]
+                    velocities[k, c] = g
+        _nlgs_barrier()
+        # back on the cones, segment pair by segment pair; the velocities follow the projection
+        for phase in range(2):
+            for t in range(2):
+                if n_threads == 2 and t != tid:
+                    continue
+                q = 2 * phase + t
+                for lo in range(bounds[q], bounds[q + 1]):
+                    k = order[lo]
+                    rn = self.x[2 * k]
+                    rt = self.x[2 * k + 1]
+                    mu = rows[k, MU]
+                    rn_p = rn if rn > 0.0 else 0.0
+                    rt_p = rt
+                    if rt_p > mu * rn_p:
+                        rt_p = mu * rn_p
+                    elif rt_p < -mu * rn_p:
+                        rt_p = -mu * rn_p
+                    if rn_p != rn or rt_p != rt:
+                        _apply(rows, k, pair[k, 0], pair[k, 1], velocities, inverse_mass, rn_p - rn, rt_p - rt)
+                        self.x[2 * k] = rn_p
+                        self.x[2 * k + 1] = rt_p
+                    rows[k, RN] = rn_p
+                    rows[k, RT] = rt_p
+            _nlgs_barrier()
 
 
 def solve(
@@ -510,6 +607,8 @@ def solve(
     Py_ssize_t check_interval,             # IN evaluate the norms every this many sweeps, >= 1
     float64_t[::1] norms,                  # OUT (2,) the two norms of the last checked sweep
     Anderson anderson=None,                # IN extrapolate the impulses between sweeps
+    const int64_t[::1] segments=None,      # IN (5,) bounds of the four segments of ``order``
+    int n_threads=1,                       # IN threads sweeping two segments at once, 1 or 2
 ):
     """Gauss-Seidel sweeps until converged or ``max_iterations``.
 
@@ -533,6 +632,13 @@ def solve(
     every contact: a sweep of the skipping kind that meets the tolerance is
     followed by a full one.
 
+    With ``segments`` (bounds 0 <= b1 <= b2 <= b3 <= n_contacts into ``order``),
+    a sweep visits order[0:b1] and order[b1:b2] at once on two threads, then
+    order[b2:b3] and order[b3:] (see ``solver.strips``): the two segments of a
+    pair must share no moving body. Their updates then commute, and any number
+    of threads gives the impulses of one thread visiting the four segments in
+    turn; the norms add the segments' sums in segment order.
+
     The norms cost about a third of an update; ``check_interval`` > 1
     evaluates them on each of the first check_interval sweeps (a step near
     equilibrium stops at once), then only on every check_interval-th sweep
@@ -545,45 +651,94 @@ def solve(
     extrapolation mixes the skipped contacts' kept impulses too, and only a
     full sweep can stop the loop, as without it.
     """
-    cdef Py_ssize_t sweep = 0, updates = 0
-    cdef float64_t first = 0.0, second = 0.0
-    cdef bint converged = False, full = True, checking, peaks_met = True
+    cdef Py_ssize_t m = order.shape[0], sweep, phase, p, q, t, tid
+    # shared between the threads, written by thread 0: sweeps done, contact updates done
+    cdef Py_ssize_t counts[2]
+    cdef int64_t bounds[5]
+    cdef Py_ssize_t part_updates[4]
+    cdef SweepSums parts[4]
     cdef SweepSums sums
+    # shared between the threads, written by thread 0: [full, converged, stop]
+    cdef int flags[3]
+    # the two norms of the last checked sweep, written by thread 0
+    cdef float64_t last_norms[2]
+    cdef float64_t first, second
+    cdef bint checking, reverse, peaks_met
     cdef bint accelerated = anderson is not None
-    with nogil:
-        if accelerated:
-            anderson.begin(rows)
+    if segments is None:
+        bounds[0] = 0
+        bounds[1] = m
+        bounds[2] = m
+        bounds[3] = m
+        bounds[4] = m
+    elif (segments.shape[0] != 5 or segments[0] != 0 or segments[4] != m
+          or not (segments[0] <= segments[1] <= segments[2] <= segments[3] <= segments[4])):
+        raise ValueError(f"segments must be 5 ordered bounds from 0 to the {m} contacts of order")
+    else:
+        for q in range(5):
+            bounds[q] = segments[q]
+    if n_threads not in (1, 2):
+        raise ValueError(f"n_threads must be 1 or 2, got {n_threads}")
+    flags[0] = 1
+    flags[1] = 0
+    flags[2] = 0
+    counts[0] = 0
+    counts[1] = 0
+    last_norms[0] = 0.0
+    last_norms[1] = 0.0
+    if accelerated:
+        anderson.begin(rows, 1 if segments is None else 2)
+    with nogil, parallel(num_threads=n_threads):
+        tid = threadid()
         for sweep in range(max_iterations):
             checking = (sweep < check_interval or (sweep + 1) % check_interval == 0
-                        or (full and skip_zero) or sweep + 1 == max_iterations)
-            updates += _sweep(rows, pair, velocities, inverse_mass, order, symmetric and sweep % 2 == 1,
-                              full, skip_zero, checking, relaxation, sweep, &sums)
-            if checking:
-                if sums.n_active == 0.0:
-                    first = 0.0
-                    second = 0.0
-                    peaks_met = True
-                elif criterion == 1:
-                    first = sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
-                    second = sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
-                    peaks_met = True
-                else:
-                    first = sqrt(sums.dvdv / sums.wrwr)
-                    second = sqrt(sums.n_active * sums.dvdvrr) / sums.wrr
-                    peaks_met = (criterion == 0
-                                 or (sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
-                                     < _QM16_MAX_FACTOR * tolerance
-                                     and sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
-                                     < _QM16_MAX_FACTOR * tolerance))
-                if first < tolerance and second < tolerance and peaks_met:
-                    if full:
-                        converged = True
-                        break
-                    full = True
-                else:
-                    full = not skip_zero
-            if accelerated and sweep + 1 < max_iterations:
-                anderson.step(rows, pair, velocities, inverse_mass)
-    norms[0] = first
-    norms[1] = second
-    return sweep + 1, converged, updates
+                        or (flags[0] and skip_zero) or sweep + 1 == max_iterations)
+            reverse = symmetric and sweep % 2 == 1
+            # segments 0 and 1 at once, then 2 and 3 (backwards: the exact reverse)
+            for phase in range(2):
+                p = 1 - phase if reverse else phase
+                for t in range(2):
+                    if n_threads == 2 and t != tid:
+                        continue
+                    q = 2 * p + (1 - t if reverse and n_threads == 1 else t)
+                    part_updates[q] = _sweep(rows, pair, velocities, inverse_mass, order, bounds[q], bounds[q + 1],
+                                             reverse, flags[0], skip_zero, checking, relaxation, sweep, &parts[q])
+                _nlgs_barrier()
+            if tid == 0:
+                counts[0] = sweep + 1
+                counts[1] += part_updates[0] + part_updates[1] + part_updates[2] + part_updates[3]
+                if checking:
+                    _combine(parts, 4, &sums)
+                    if sums.n_active == 0.0:
+                        first = 0.0
+                        second = 0.0
+                        peaks_met = True
+                    elif criterion == 1:
+                        first = sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
+                        second = sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
+                        peaks_met = True
+                    else:
+                        first = sqrt(sums.dvdv / sums.wrwr)
+                        second = sqrt(sums.n_active * sums.dvdvrr) / sums.wrr
+                        peaks_met = (criterion == 0
+                                     or (sqrt(sums.max_dvdv) / sqrt(sums.wrwr / sums.n_active)
+                                         < _QM16_MAX_FACTOR * tolerance
+                                         and sqrt(sums.max_dvdvrr) / (sums.wrr / sums.n_active)
+                                         < _QM16_MAX_FACTOR * tolerance))
+                    last_norms[0] = first
+                    last_norms[1] = second
+                    if first < tolerance and second < tolerance and peaks_met:
+                        if flags[0]:
+                            flags[1] = 1
+                            flags[2] = 1
+                        flags[0] = 1
+                    else:
+                        flags[0] = not skip_zero
+            _nlgs_barrier()
+            if flags[2]:
+                break
+            if accelerated and sweep + 1 < max_iterations and (sweep + 1) % anderson.period == 0:
+                anderson.step(rows, pair, velocities, inverse_mass, order, bounds, tid, n_threads)
+    norms[0] = last_norms[0]
+    norms[1] = last_norms[1]
+    return counts[0], bool(flags[1]), counts[1]

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from granular_slip.solver import _nlgs
+from granular_slip.solver.strips import strip_segments
 from granular_slip.validation import check_choice, check_integer, check_range
 
 CRITERIA = {"quad": _nlgs.CRITERION_QUAD, "maxm": _nlgs.CRITERION_MAXM, "qm16": _nlgs.CRITERION_QM16}
@@ -48,6 +49,10 @@ class SolverSettings:
         differences, >= 0; 0 runs plain Gauss-Seidel (see ``_nlgs.Anderson``).
     anderson_period : int
         Sweeps between two extrapolations, >= 1.
+    threads : int
+        1 or 2. With 2, each sweep visits the contacts inside two strips of the domain
+        at once, then those across the strips (``solver.strips``): another Gauss-Seidel
+        order than one thread's, the same impulses on any machine.
     """
 
     tolerance: float = 1e-4
@@ -61,6 +66,7 @@ class SolverSettings:
     check_interval: int = 10
     anderson_memory: int = 0
     anderson_period: int = 1
+    threads: int = 1
 
     def __post_init__(self):
         check_range("tolerance", self.tolerance, low=0.0, high=1.0, low_open=True, high_open=True)
@@ -71,6 +77,7 @@ class SolverSettings:
         check_integer("check_interval", self.check_interval, low=1)
         check_integer("anderson_memory", self.anderson_memory, low=0)
         check_integer("anderson_period", self.anderson_period, low=1)
+        check_integer("threads", self.threads, low=1, high=2)
 
 
 @dataclass(frozen=True)
@@ -113,7 +120,8 @@ class GaussSeidel:
         """(normal, tangential) impulses of the current contacts, shape (n_contacts, 2) [N s/m]."""
         return self.rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1]
 
-    def solve(self, contacts, friction, restitution, velocities_begin, velocities, inverse_mass, dt, theta):
+    def solve(self, contacts, friction, restitution, velocities_begin, velocities, inverse_mass, dt, theta,
+              segments=None):
         """Impulses of the step; ``velocities`` (free velocities on entry) ends as v^{i+1}.
 
         Parameters
@@ -130,6 +138,8 @@ class GaussSeidel:
         theta : float
             The Signorini condition reads each gap advanced by (1 - theta) dt u_n (the
             Moreau-Jean theta; 1 for gaps measured at the predicted configuration).
+        segments : tuple, optional
+            Segment bounds and body order of the two-thread sweep (from :meth:`in_sweep_order`).
 
         Returns
         -------
@@ -143,7 +153,19 @@ class GaussSeidel:
         rows[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1] = self._warm_start(contacts.keys)
         self.rows, self.pair, self.keys = rows, pair, contacts.keys.copy()
         _nlgs.apply_impulses(rows, pair, velocities, inverse_mass)
-        return iterate(self.settings, rows, pair, velocities, inverse_mass, np.arange(m, dtype=np.int64))
+        order = np.arange(m, dtype=np.int64)
+        if segments is None:
+            return iterate(self.settings, rows, pair, velocities, inverse_mass, order)
+        bounds, body_order = segments
+        # the sweep on bodies renumbered strip by strip, the static body last
+        renumbered = np.append(body_order, velocities.shape[0] - 1)
+        rank = np.empty_like(renumbered)
+        rank[renumbered] = np.arange(renumbered.shape[0])
+        local = np.ascontiguousarray(velocities[renumbered])
+        report = iterate(self.settings, rows, np.ascontiguousarray(rank[pair]), local,
+                         np.ascontiguousarray(inverse_mass[renumbered]), order, bounds)
+        velocities[renumbered] = local
+        return report
 
     def _warm_start(self, keys):
         impulses = np.zeros((keys.shape[0], 2))
@@ -156,15 +178,34 @@ class GaussSeidel:
         impulses[found] = self.impulses[order[where[found]]]
         return impulses
 
-    def in_sweep_order(self, contacts):
+    def in_sweep_order(self, contacts, positions, periodic_length):
         """The contacts rearranged in the order the sweeps visit them (so that
-        the sweep reads its rows sequentially)."""
-        if self.settings.sweep_order == "detection":
-            return contacts
-        height = contacts.points @ self._up
-        if self.settings.sweep_order == "gravity":
-            height = -height
-        return contacts.take(np.argsort(height, kind="stable"))
+        the sweep reads its rows sequentially).
+
+        Parameters
+        ----------
+        contacts : Contacts
+        positions : ndarray of shape (n_bodies, 2)
+            Body centres [m], for the strips of the two-thread sweep.
+        periodic_length : float or None
+            Period along x [m].
+
+        Returns
+        -------
+        contacts : Contacts
+        segments : tuple or None
+            With two threads, the bounds of the sweep's four segments and the order of the
+            bodies (``solver.strips``).
+        """
+        if self.settings.sweep_order != "detection":
+            height = contacts.points @ self._up
+            if self.settings.sweep_order == "gravity":
+                height = -height
+            contacts = contacts.take(np.argsort(height, kind="stable"))
+        if self.settings.threads == 1:
+            return contacts, None
+        order, bounds, body_order = strip_segments(contacts.bodies, contacts.points, positions, periodic_length)
+        return contacts.take(order), (bounds, body_order)
 
     def forget(self):
         """Clear the warm-start memory: the next solve starts from zero impulses."""
@@ -178,7 +219,7 @@ class GaussSeidel:
         self.pair = np.zeros((self.keys.shape[0], 2), dtype=np.int64)
 
 
-def iterate(settings, rows, pair, velocities, inverse_mass, order):
+def iterate(settings, rows, pair, velocities, inverse_mass, order, segments=None):
     """The sweeps of ``settings`` (and their Anderson extrapolation) on prepared contact rows.
 
     Parameters
@@ -192,6 +233,8 @@ def iterate(settings, rows, pair, velocities, inverse_mass, order):
     inverse_mass : ndarray of shape (n_bodies + 1, 2)
     order : ndarray of shape (n_contacts,)
         The order the sweeps visit the rows in.
+    segments : ndarray of shape (5,), optional
+        Bounds of the four segments of ``order`` swept on ``settings.threads`` threads.
 
     Returns
     -------
@@ -205,7 +248,7 @@ def iterate(settings, rows, pair, velocities, inverse_mass, order):
     iterations, converged, updates = _nlgs.solve(
         rows, pair, velocities, inverse_mass, order, settings.symmetric, settings.tolerance,
         settings.max_iterations, CRITERIA[settings.criterion], settings.relaxation, settings.skip_zero,
-        settings.check_interval, norms, anderson)
+        settings.check_interval, norms, anderson, segments, settings.threads if segments is not None else 1)
     return SolveReport(iterations=iterations, norms=tuple(norms), converged=bool(converged), updates=updates)
 
 
