@@ -113,6 +113,11 @@ class Simulation:
         each gap advanced by (1 - theta) dt u_n (the default), or at q_i + (1 - theta) dt v_i,
         LMGC90's configuration, where rotations move the points and normals as well. The
         two agree exactly for bodies that do not rotate.
+    face_gap : {"clipped", "vertex"}
+        The gap of a face-to-face contact point where the incident edge reaches past the
+        reference face and is clipped to it (`granular_slip.contact.detection.FACE_GAPS`): the
+        clipped point's (the default), or that of the incident vertex it was clipped from,
+        LMGC90's shadow overlap, which keeps fewer second points within the alert distance.
 
     Attributes
     ----------
@@ -134,7 +139,7 @@ class Simulation:
     """
 
     def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5,
-                 contact_configuration="start"):
+                 contact_configuration="start", face_gap="clipped"):
         self.dt = check_range("dt", dt, low=0.0, low_open=True)
         self.theta = check_range("theta", theta, low=0.5, high=1.0)
         self.contact_configuration = check_choice("contact_configuration", contact_configuration,
@@ -159,7 +164,7 @@ class Simulation:
                               stacklevel=2)
         self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,
                                         compiled.wall_points, compiled.wall_normals,
-                                        compiled.periodic_length)
+                                        compiled.periodic_length, face_gap)
         self.flow_layer = 2.0 * float(np.max(self.detector.radii))
         self.solver = GaussSeidel(self.settings, compiled.gravity)
         n = self.n_bodies

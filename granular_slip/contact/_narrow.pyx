@@ -136,6 +136,7 @@ def polygon_contacts(
     const float64_t[::1] alerts,             # IN (n_pairs,) keep points with gap <= the pair's alert [m]
     float64_t flip_tolerance,                # IN prefer body i's face unless j's is better by this [m]
     float64_t merge_distance,                # IN clipped ends closer than this make one point [m]
+    bint vertex_gaps,                        # IN a clipped end's gap is its incident vertex's
     int64_t[:, ::1] bodies,                  # OUT (capacity, 2)
     int64_t[::1] keys,                       # OUT (capacity,) identity of the contact point
     float64_t[:, ::1] points,                # OUT (capacity, 2) [m]
@@ -153,7 +154,11 @@ def polygon_contacts(
     vertex-to-face. When no clipped end is within ``alert`` (the incident edge
     lies beyond an end of the face: vertex near vertex), the incident edge's end
     deepest below the face is the one point, so every pair separated by at most
-    ``alert`` has a point. ``capacity`` must be at least 2 n_pairs.
+    ``alert`` has a point. With ``vertex_gaps`` (LMGC90's shadow overlap), the
+    gap of each clipped end, by which it is kept and constrained, is that of the
+    incident vertex it was clipped from: an incident edge reaching past the
+    face's end keeps its vertex's larger gap instead of the clipped point's.
+    ``capacity`` must be at least 2 n_pairs.
     """
     cdef Py_ssize_t p, i, j, ref, inc, r0, r1, i0, i1, e_ref, e_a, e_b, e_inc, k, e, count = 0
     cdef Py_ssize_t n_body = positions.shape[0]
@@ -162,6 +167,8 @@ def polygon_contacts(
     cdef float64_t deep_x, deep_y, alert
     cdef float64_t cx[2]
     cdef float64_t cy[2]
+    cdef float64_t vx[2]
+    cdef float64_t vy[2]
     cdef float64_t seps[2]
     cdef Py_ssize_t deep, n_ends
     cdef bint beside
@@ -222,6 +229,9 @@ def polygon_contacts(
             cy[0] = world_vertices[e_inc, 1]
             cx[1] = world_vertices[k, 0] + shift_inc
             cy[1] = world_vertices[k, 1]
+            for slot in range(2):
+                vx[slot] = cx[slot]
+                vy[slot] = cy[slot]
             # its end deepest below the reference face: the one point kept when no
             # clipped end is within alert (the incident edge lies beside the face,
             # beyond one of its ends, and the bodies meet vertex to vertex)
@@ -250,7 +260,10 @@ def polygon_contacts(
                     cx[1] = cx[1] - bx * (tb - length) / (tb - ta)
                     cy[1] = cy[1] - by * (tb - length) / (tb - ta)
             for slot in range(2):
-                seps[slot] = (cx[slot] - ax) * nx + (cy[slot] - ay) * ny
+                if vertex_gaps:
+                    seps[slot] = (vx[slot] - ax) * nx + (vy[slot] - ay) * ny
+                else:
+                    seps[slot] = (cx[slot] - ax) * nx + (cy[slot] - ay) * ny
             n_ends = 2
             if beside or (seps[0] > alert and seps[1] > alert):
                 cx[0] = deep_x

@@ -7,8 +7,11 @@ import numpy as np
 
 from granular_slip.contact import _broad, _narrow
 from granular_slip.contact.relative_motion import relative_motion
+from granular_slip.validation import check_choice
 
 MAX_VERTICES = 64
+#: The gap of a clipped face-to-face point: the clipped point's, or its incident vertex's (LMGC90).
+FACE_GAPS = ("clipped", "vertex")
 #: Two contact points of a pair closer than this fraction of the largest bounding
 #: radius are merged into one (their Delassus block would be nearly singular).
 MERGE_DISTANCE = 1e-3
@@ -73,9 +76,15 @@ class ContactDetector:
         Wall lines [m] and unit normals into the grains.
     periodic_length : float or None
         Period along x [m].
+    face_gap : {"clipped", "vertex"}
+        The gap of a face-to-face point where the incident edge is clipped to the
+        reference face: the clipped point's, or its incident vertex's (LMGC90's
+        shadow overlap; see ``_narrow.polygon_contacts``).
     """
 
-    def __init__(self, local_vertices, offsets, wall_points, wall_normals, periodic_length):
+    def __init__(self, local_vertices, offsets, wall_points, wall_normals, periodic_length, face_gap="clipped"):
+        check_choice("face_gap", face_gap, FACE_GAPS)
+        self.face_gap = face_gap
         self.local_vertices = np.ascontiguousarray(local_vertices, dtype=np.float64)
         self.offsets = np.ascontiguousarray(offsets, dtype=np.int64)
         if np.max(np.diff(self.offsets)) > MAX_VERTICES:
@@ -191,7 +200,8 @@ class ContactDetector:
             scale = self._largest_radius
             count = _narrow.polygon_contacts(
                 self.world_vertices, self.world_normals, self.offsets, positions,
-                self._pairs, self._shifts, n_pairs, self._alerts, 1e-9 * scale, MERGE_DISTANCE * scale, *buffers)
+                self._pairs, self._shifts, n_pairs, self._alerts, 1e-9 * scale, MERGE_DISTANCE * scale,
+                self.face_gap == "vertex", *buffers)
         if self.wall_points.shape[0]:
             count = _narrow.wall_contacts(
                 self.world_vertices, self.offsets, positions, self.radii,
