@@ -80,8 +80,9 @@ def chute_simulation(config, solver=None):
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
         Overrides the config's [solver] tolerance, cap, criterion, Anderson extrapolation and threads;
-        the alert distance, the runaway guard and the contact configuration are the config's
-        (``solver.alert_scaled``, ``solver.max_displacement``, ``solver.contact_configuration``).
+        the alert distance, the runaway guard, the contact configuration and the face gap are the config's
+        (``solver.alert_scaled``, ``solver.max_displacement``, ``solver.contact_configuration``,
+        ``solver.face_gap``).
     """
     if solver is None:
         numerics = config.solver
@@ -96,6 +97,8 @@ def chute_simulation(config, solver=None):
         options["max_displacement"] = config.solver.max_displacement
     if config.solver.contact_configuration is not None:
         options["contact_configuration"] = config.solver.contact_configuration
+    if config.solver.face_gap is not None:
+        options["face_gap"] = config.solver.face_gap
     return Simulation(scene, dt=config.dt(), theta=config.solver.theta, solver=solver, **options)
 
 

@@ -261,6 +261,10 @@ class SolverSection(_Section):
         Where each step's contacts are detected: at its start, the gaps advanced by
         (1 - theta) dt u_n, or at q + (1 - theta) dt v, LMGC90's configuration; None (the
         default): "start".
+    face_gap : {"clipped", "vertex"} or None
+        The gap of a face-to-face contact point clipped to the reference face: the clipped
+        point's, or its incident vertex's, LMGC90's shadow overlap (``Simulation``'s
+        ``face_gap``); None (the default): "clipped".
     start_at_tilt : {"warm", "cold"} or None
         The first solve of the flow: "warm" starts from the deposit's last contact impulses,
         "cold" from zero, as an engine restarted from the deposit's positions and velocities
@@ -285,6 +289,7 @@ class SolverSection(_Section):
     alert_scaled: float | None = _number(None, gt=0, optional=True)
     max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
     contact_configuration: str | None = _choice(None, "start", "predicted", optional=True)
+    face_gap: str | None = _choice(None, "clipped", "vertex", optional=True)
     start_at_tilt: str | None = _choice(None, "warm", "cold", optional=True)
     anderson_memory: int | None = _integer(None, ge=0, optional=True)
     anderson_period: int | None = _integer(None, ge=1, optional=True)

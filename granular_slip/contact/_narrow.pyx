@@ -156,8 +156,9 @@ def polygon_contacts(
     deepest below the face is the one point, so every pair separated by at most
     ``alert`` has a point. With ``vertex_gaps`` (LMGC90's shadow overlap), the
     gap of each clipped end, by which it is kept and constrained, is that of the
-    incident vertex it was clipped from: an incident edge reaching past the
-    face's end keeps its vertex's larger gap instead of the clipped point's.
+    incident vertex it was clipped from (and the point lies half that gap from the
+    clipped end toward the face): an incident edge reaching past the face's end
+    keeps its vertex's gap instead of the clipped point's.
     ``capacity`` must be at least 2 n_pairs.
     """
     cdef Py_ssize_t p, i, j, ref, inc, r0, r1, i0, i1, e_ref, e_a, e_b, e_inc, k, e, count = 0
