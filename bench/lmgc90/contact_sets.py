@@ -10,7 +10,9 @@ the snapshot of a run archive (either engine's) nearest to ``--time``, sampled a
 step, so that a run of a few steps records the contacts of each. ``compare`` matches the contacts
 of the first step of two archives pair by pair (a pair's points by nearest position; a pair's
 bodies in index order, the normal turned with them) and prints: contacts and pairs found by one
-engine only and how much impulse they carry, points per pair, the distances between matched points
+engine only and how much impulse they carry, the shared pairs where each engine has more points,
+the normal impulse of the pairs with as many points in both (in all, and the median ratio of a
+pair's second to first), the distances between matched points
 (in smallest diameters), the angles between their normals, the differences of their impulses, and
 the velocities after the step: the mean difference of v_x over the grains (a bias) and the
 root-mean-square differences of v and omega, against the velocity change of the step.
@@ -69,11 +71,14 @@ def compare(first_path, second_path):
     shared = sorted(set(pairs[0]) & set(pairs[1]))
     only = [sorted(set(pairs[a]) - set(pairs[1 - a])) for a in (0, 1)]
     distances, angles, dn, dt_, scale = [], [], [], [], []
-    count_mismatch = 0
+    more = [0, 0]
+    pair_sums = []
     for key in shared:
         a, b = pairs[0][key], pairs[1][key]
         if len(a) != len(b):
-            count_mismatch += 1
+            more[int(len(b) > len(a))] += 1
+        else:
+            pair_sums.append((sets[0][3][a, 0].sum(), sets[1][3][b, 0].sum()))
         pa, pb = sets[0][1][a], sets[1][1][b]
         for i, k in enumerate(a):
             gap = np.hypot(_periodic(pb[:, 0] - pa[i, 0], length), pb[:, 1] - pa[i, 1])
@@ -95,7 +100,11 @@ def compare(first_path, second_path):
         "contacts": [int(s[0].shape[0]) for s in sets], "pairs": [len(p) for p in pairs],
         "pairs_shared": len(shared), "pairs_only": [len(o) for o in only],
         "normal_impulse_of_pairs_only_share": [carried[a] / total[a] for a in (0, 1)],
-        "shared_pairs_with_other_point_counts": count_mismatch,
+        "shared_pairs_with_more_points": more,
+        "same_count_pairs_normal_impulse": [float(x) for x in np.sum(pair_sums, axis=0)],
+        "same_count_pairs_impulse_ratio_median": float(np.median([y / x for x, y in pair_sums if x > 0])),
+        "first_step_sweeps": [int(run["step_sweeps"][0]) for run in runs],
+        "first_step_converged": [bool(run["step_converged"][0]) for run in runs],
         "point_distance_d_min": {"median": float(np.median(distances)), "max": float(np.max(distances))},
         "normal_angle_deg": {"median": float(np.median(angles)), "max": float(np.max(angles))},
         "normal_impulse_difference_relative_rms": float(np.sqrt(np.sum(np.square(dn)) / np.sum(scale ** 2))),
