@@ -1,6 +1,7 @@
 # Nonlinear Gauss-Seidel on the exact 2D Signorini-Coulomb law, incremental
 # velocity form: body velocities always include every current impulse.
 from cython.parallel cimport parallel, threadid
+from openmp cimport omp_get_num_threads
 from libc.math cimport fabs, sqrt
 import numpy as np
 
@@ -651,7 +652,7 @@ def solve(
     extrapolation mixes the skipped contacts' kept impulses too, and only a
     full sweep can stop the loop, as without it.
     """
-    cdef Py_ssize_t m = order.shape[0], sweep, phase, p, q, t, tid
+    cdef Py_ssize_t m = order.shape[0], sweep, phase, p, q, t, tid, team
     # shared between the threads, written by thread 0: sweeps done, contact updates done
     cdef Py_ssize_t counts[2]
     cdef int64_t bounds[5]
@@ -690,6 +691,8 @@ def solve(
         anderson.begin(rows, 1 if segments is None else 2)
     with nogil, parallel(num_threads=n_threads):
         tid = threadid()
+        # the team the runtime gave (fewer threads than asked share out the same work)
+        team = omp_get_num_threads()
         for sweep in range(max_iterations):
             checking = (sweep < check_interval or (sweep + 1) % check_interval == 0
                         or (flags[0] and skip_zero) or sweep + 1 == max_iterations)
@@ -698,9 +701,9 @@ def solve(
             for phase in range(2):
                 p = 1 - phase if reverse else phase
                 for t in range(2):
-                    if n_threads == 2 and t != tid:
+                    if team == 2 and t != tid:
                         continue
-                    q = 2 * p + (1 - t if reverse and n_threads == 1 else t)
+                    q = 2 * p + (1 - t if reverse and team == 1 else t)
                     part_updates[q] = _sweep(rows, pair, velocities, inverse_mass, order, bounds[q], bounds[q + 1],
                                              reverse, flags[0], skip_zero, checking, relaxation, sweep, &parts[q])
                 _nlgs_barrier()
@@ -738,7 +741,7 @@ def solve(
             if flags[2]:
                 break
             if accelerated and sweep + 1 < max_iterations and (sweep + 1) % anderson.period == 0:
-                anderson.step(rows, pair, velocities, inverse_mass, order, bounds, tid, n_threads)
+                anderson.step(rows, pair, velocities, inverse_mass, order, bounds, tid, team)
     norms[0] = last_norms[0]
     norms[1] = last_norms[1]
     return counts[0], bool(flags[1]), counts[1]
