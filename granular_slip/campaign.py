@@ -255,6 +255,17 @@ PRESETS["letter"] = Preset(
     max_extensions=1,
 )
 
+#: The ``letter`` preset with LMGC90's face gaps as well: the gap of a face point clipped to the
+#: reference face is its incident vertex's (``solver.face_gap = "vertex"``, LMGC90's shadow
+#: overlap), with which one step of the two engines from one state is the same
+#: (``bench/lmgc90/contact_sets.py``).
+PRESETS["letter-vertex-gaps"] = Preset(
+    description="the letter preset with LMGC90's face gaps (a clipped face point's gap from its incident vertex)",
+    base=_merge(PRESETS["letter"].base, {"solver": {"face_gap": "vertex"}}),
+    variations=PRESETS["letter"].variations,
+    max_extensions=PRESETS["letter"].max_extensions,
+)
+
 
 def launch_tag(angle_deg, duration):
     """The name of a launch (``chute.launch_angle_deg``, ``chute.launch_duration``) in file and
