@@ -2,7 +2,7 @@
 
 Reads the realisation comparisons of ``bench/lmgc90/results/`` (``bench/lmgc90/realisations.py
 --json``): for each, every group's mean, the standard deviation between its realisations and their
-number, and the difference of every two groups by Welch's test
+number, and the difference of every group from the first by Welch's test
 (:mod:`granular_slip.analysis.realisations`). Returns Markdown.
 """
 import json
@@ -38,7 +38,7 @@ def _value(value, digits=3):
 
 
 def comparison_markdown(record, title):
-    """One comparison: the groups' statistics, then the difference of every two groups."""
+    """One comparison: the groups' statistics, then the difference of every group from the first."""
     start, end = record["window"]
     labels = list(record["groups"])
     stats = {label: {key: group([math.nan if r[key] is None else r[key] for r in record["groups"][label]["realisations"]])
@@ -50,9 +50,9 @@ def comparison_markdown(record, title):
         cells = [f"{_value(stats[label][key].mean)} ± {_value(stats[label][key].sd, 2)} ({stats[label][key].n})"
                  for label in labels]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    pairs = [(a, b) for i, a in enumerate(labels) for b in labels[i + 1:]]
-    lines += ["", "Differences between the groups: the difference of the means ± its standard error; the smallest "
-              "difference this design resolves (Welch, 95 %); resolved or not.", "",
+    pairs = [(labels[0], b) for b in labels[1:]]
+    lines += ["", f"Each group against the first ({labels[0]}): the difference of the means ± its standard error; "
+              "the smallest difference this design resolves (Welch, 95 %); resolved or not.", "",
               "| quantity | " + " | ".join(f"{b} − {a}" for a, b in pairs) + " |", "|---|" + "---|" * len(pairs)]
     for key, name in QUANTITIES:
         cells = []
