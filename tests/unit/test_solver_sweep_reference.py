@@ -1,13 +1,17 @@
-"""The compiled Gauss-Seidel sweep equals the plain NumPy sweep on a real contact network."""
+"""The compiled Gauss-Seidel sweep equals the plain NumPy sweep on a real contact network, in one
+order on one thread and in the two-thread sweep's segments."""
 import numpy as np
+import pytest
 
 from granular_slip import Simulation
 from granular_slip.solver import _nlgs, reference
+from granular_slip.solver.strips import strip_segments
 from tests.conftest import deposit_scene
 
 
-def test_compiled_sweeps_match_numpy_reference():
-    sim = Simulation(deposit_scene(n_columns=6, n_rows=4), dt=1e-4)
+@pytest.mark.parametrize("threads", [1, 2])
+def test_compiled_sweeps_match_numpy_reference(threads):
+    sim = Simulation(deposit_scene(n_columns=6 * threads, n_rows=4), dt=1e-4)
     sim.run(300)  # grains in contact with the base and each other
     contacts = sim.detector.detect(sim.positions, sim.angles, sim.alert_distance, velocities=sim._state[: sim.n_bodies],
                                    horizon=2 * sim.dt)
@@ -21,13 +25,16 @@ def test_compiled_sweeps_match_numpy_reference():
     _nlgs.prepare(contacts.bodies, contacts.normals, contacts.arms, contacts.gaps, friction, restitution,
                   begin, sim._inverse_mass, sim.dt, sim.theta, rows, pair)
     free = begin + sim._gravity_step
-    order = np.random.default_rng(0).permutation(m).astype(np.int64)
+    if threads == 1:
+        order, segments = np.random.default_rng(0).permutation(m).astype(np.int64), None
+    else:  # the segments visit the contacts in turn, each pair of them on two threads at once
+        order, segments, _ = strip_segments(contacts.bodies, contacts.points, sim.positions, sim.scene.periodic_length)
     n_sweeps = 7
 
     fast = free.copy()
     norms = np.zeros(2)
     done, _, updates = _nlgs.solve(rows, pair, fast, sim._inverse_mass, order, True, 1e-300, n_sweeps,
-                          _nlgs.CRITERION_QUAD, 1.0, False, 1, norms)
+                                   _nlgs.CRITERION_QUAD, 1.0, False, 1, norms, None, segments, threads)
     assert done == n_sweeps
     assert updates == n_sweeps * m  # no skipping asked: every contact every sweep
 

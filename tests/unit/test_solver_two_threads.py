@@ -1,10 +1,11 @@
 """The two-thread sweep: its segments share no body, and two threads give the impulses of one
-thread visiting the segments in turn, which are those of the NumPy Gauss-Seidel in that order."""
+thread visiting the segments in turn (those of the NumPy Gauss-Seidel in that order:
+test_solver_sweep_reference.py)."""
 import numpy as np
 import pytest
 
 from granular_slip import Simulation
-from granular_slip.solver import GaussSeidel, SolverSettings, _nlgs, reference
+from granular_slip.solver import GaussSeidel, SolverSettings, _nlgs
 from granular_slip.solver.strips import strip_segments
 from tests.conftest import deposit_scene
 
@@ -77,39 +78,6 @@ def test_two_threads_match_one_thread_bit_for_bit(memory):
     assert results[0][2] < results[0][0] * m  # zero-impulse contacts were skipped
     assert np.array_equal(results[0][3], results[1][3])
     assert np.array_equal(results[0][4], results[1][4])
-
-
-def test_two_threads_match_one_thread_and_numpy_in_the_segments_order():
-    sim, contacts = _settled(12, 4)
-    m = contacts.n_contacts
-    friction = np.full(m, 0.3)
-    begin = sim._state.copy()
-    rows = np.zeros((m, _nlgs.ROW_WIDTH))
-    pair = np.zeros((m, 2), dtype=np.int64)
-    _nlgs.prepare(contacts.bodies, contacts.normals, contacts.arms, contacts.gaps, friction, np.zeros(m),
-                  begin, sim._inverse_mass, sim.dt, sim.theta, rows, pair)
-    free = begin + sim._gravity_step
-    order, segments, body_order = strip_segments(contacts.bodies, contacts.points, sim.positions, sim.scene.periodic_length)
-    n_sweeps = 7
-    results = {}
-    for threads in (1, 2):
-        v, r = free.copy(), rows.copy()
-        done, _, updates = _nlgs.solve(r, pair, v, sim._inverse_mass, order, True, 1e-300, n_sweeps,
-                                       _nlgs.CRITERION_QUAD, 1.0, False, 1, np.zeros(2), None, segments, threads)
-        assert done == n_sweeps and updates == n_sweeps * m
-        results[threads] = (r[:, _nlgs.COLUMN_RN:_nlgs.COLUMN_RT + 1].copy(), v)
-    # the updates of the two segments of a pair commute: bit for bit
-    assert np.array_equal(results[1][0], results[2][0])
-    assert np.array_equal(results[1][1], results[2][1])
-
-    slow = free.copy()
-    impulses = np.zeros((m, 2))
-    reference.gauss_seidel(pair, contacts.normals, contacts.arms, rows[:, _nlgs.COLUMN_CN], friction, slow,
-                           sim._inverse_mass, impulses, order, n_sweeps)
-    scale = np.abs(impulses).max()
-    assert scale > 0
-    # same arithmetic in a different order of operations: agreement to round-off
-    assert np.abs(results[2][0] - impulses).max() < 1e-10 * scale
 
 
 @pytest.mark.parametrize("memory", [0, 3])
