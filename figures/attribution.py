@@ -20,7 +20,7 @@ from granular_slip.analysis.fit import LETTER_SLIP_LAWS
 
 STEM = "attribution"
 ATTRIBUTION = paths.PROCESSED / "attribution"
-SETTING_COLOURS = ("C1", "C2", "C4", "C5")
+SETTING_COLOURS = ("C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9")
 
 
 def _rows(name):
@@ -64,6 +64,8 @@ def main():
             else:
                 _point(axes, row, fmt=".", color="0.65", ms=3, zorder=1)
         settings = sorted({row["setting"] for row in simulation if row["shape"] == shape})
+        if len(settings) > len(SETTING_COLOURS):
+            raise ValueError(f"{len(settings)} {shape} settings, colours for {len(SETTING_COLOURS)}")
         for colour, setting in zip(SETTING_COLOURS, settings):
             for row in simulation:
                 if row["setting"] != setting or row["shape"] != shape:
