@@ -30,7 +30,7 @@ COMPARISONS = (("h4_regular_mupw0.63_realisations.json",
                 "impulses at the tilt"),
                ("readme_elongated_realisations.json",
                 "Elongated pentagons (ef 1.5), H = L = 20 d, μ_pw 0.8, dt 1e-4 s, 'Quad' 1e-4, from zero "
-                "impulses at the tilt: the package's solver without and with Anderson extrapolation"))
+                "impulses at the tilt: the package's conventions, with and without Anderson extrapolation, and LMGC90's"))
 
 
 def _value(value, digits=3):
