@@ -95,3 +95,19 @@ def test_letter_preset_against_the_letter(decision, shape):
         letter_A, letter_B = LETTER_SLIP_LAWS[shape]
         inside = entry["A_low"] <= letter_A <= entry["A_high"] and entry["B_low"] <= letter_B <= entry["B_high"]
         assert not inside, f"{shape}: the letter's A, B lie inside the preset's intervals: under-resolved, not a miss"
+
+
+def test_lmgc90s_face_gaps_bring_the_regular_law_within_the_letters_tolerance(decision):
+    # H8: the letter preset with LMGC90's face gaps (preset letter-vertex-gaps), refitted from its
+    # committed regular runs under the chosen reading, as simulation.csv records it
+    directory = PROCESSED / "letter-vertex-gaps"
+    rows = partition_runs(read_rows(directory / "runs.csv"), shape="regular", elliptic_factor=1.0)[0]
+    profiles = [dict(np.load(directory / "profiles" / f"{row['name']}.npz")) for row in rows]
+    chosen = convention_of(decision["chosen"])
+    fit = fit_convention(rows, profiles, chosen, n_bootstrap=0)
+    (recorded,) = [row for row in read_table(PROCESSED / "attribution" / "simulation.csv")
+                   if row["hypothesis"] == "H8" and row["runs"] == "setting" and convention_of(row) == chosen]
+    assert fit.n_points == recorded["n_points"] == 11
+    for name in ("A", "B"):
+        assert getattr(fit, name) == pytest.approx(recorded[name], rel=REFIT_TOLERANCE)
+    assert letter_agreement("regular", fit.A, fit.B)["reproduced"]
