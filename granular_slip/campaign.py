@@ -260,7 +260,7 @@ PRESETS["letter"] = Preset(
 #: overlap), with which one step of the two engines from one state is the same
 #: (``bench/lmgc90/contact_sets.py``). The runaway guard allows a whole smallest diameter per step:
 #: at dt sqrt(g/d) = 0.05 half of one is a speed of about 10 sqrt(g d) relative to the flow, which
-#: grains thrown off the surface reach (it stopped two of the first four regular runs).
+#: grains thrown off the surface reach (at 0.5 it stops two of the first four regular runs).
 PRESETS["letter-vertex-gaps"] = Preset(
     description="the letter preset with LMGC90's face gaps (a clipped face point's gap from its incident vertex)",
     base=_merge(PRESETS["letter"].base, {"solver": {"face_gap": "vertex", "max_displacement": 1.0}}),
