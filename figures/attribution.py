@@ -5,8 +5,8 @@ writes figures/out/attribution.png and .pdf. Left: the regular pentagons, right:
 ones. Stars: the letter's (A, B); a filled circle: the package's reading of the paper campaign;
 grey points: every other reading (95 % bootstrap intervals), the decision rule's choice ringed;
 squares: the simulation settings under the package's reading (open) and the chosen one (filled),
-each beside the paper runs of the same mu_pw (crosses); diamonds: the ``letter`` preset (the
-conventions the rule chooses) under the two readings. A is on a log axis. A reading with a
+each beside the paper runs of the same mu_pw (crosses); diamonds: the preset of the conventions
+the rule keeps (``LETTER_PRESET``) under the two readings. A is on a log axis. A reading with a
 positive slip number in fewer than half of the runs is not drawn.
 """
 import json
@@ -15,7 +15,7 @@ import sys
 
 import common
 import paths
-from granular_slip.analysis.attribution import read_table
+from granular_slip.analysis.attribution import LETTER_PRESET, read_table
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS
 
 STEM = "attribution"
@@ -80,7 +80,7 @@ def main():
             if row["shape"] == shape:
                 package = _is_package(row)
                 _point(axes, row, fmt="D", color="C3", mfc="none" if package else "C3", ms=6, zorder=4,
-                       label=f"preset letter ({'package' if package else 'chosen'} reading)")
+                       label=f"preset {LETTER_PRESET} ({'package' if package else 'chosen'} reading)")
         A, B = LETTER_SLIP_LAWS[shape]
         axes.plot([A], [B], "*", color="C3", ms=12, zorder=5, label=f"letter (A = {A:g}, B = {B:g})")
         axes.set_xscale("log")

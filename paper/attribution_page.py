@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 
 from formatting import interval, number, percent
-from granular_slip.analysis.attribution import read_table
+from granular_slip.analysis.attribution import LETTER_PRESET, read_table
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, fit_slip_law
 
 #: Readings listed per shape besides the package's and the chosen one: the best by score.
@@ -168,9 +168,11 @@ def decision_markdown(decision):
 
 
 def letter_markdown(letter, decision):
-    """The ``letter`` preset's slip laws, by grain and reading, and the verdict under the chosen one."""
+    """The slip laws of the letter's conventions (``LETTER_PRESET``), by grain and reading, and the verdict
+    under the chosen one."""
     if not letter:
-        return "```{note}\nThe `letter` preset has no finished run: `granular-slip campaign letter`.\n```\n"
+        return (f"```{{note}}\nThe preset `{LETTER_PRESET}` has no finished run: "
+                f"`granular-slip campaign {LETTER_PRESET}`.\n```\n")
     table = _fits_markdown(letter, ("grains",),
                            lambda row: ("regular" if row["shape"] == "regular"
                                         else f"elongated, ef {number(row['elliptic_factor'])}",),
@@ -241,7 +243,7 @@ def markdown(directory):
         grains_markdown(grains),
         "\n## The decision\n",
         decision_markdown(decision),
-        "\n## The `letter` preset\n",
+        f"\n## The letter's conventions: the preset `{LETTER_PRESET}`\n",
         letter_markdown(letter, decision),
         "\n## The transient after the tilt, and the cell\n",
         transient_markdown(transient),

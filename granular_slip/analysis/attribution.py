@@ -8,7 +8,8 @@ Tables from committed processed data (``data/processed/<preset>/runs.csv`` and
 * :func:`simulation_table`: the simulation settings (:data:`STUDIES`), each against the paper runs of
   the same grains and mu_pw, under the package's reading and the chosen one;
 * :func:`grain_table`: the candidate elongated grains (vertex axis, elliptic factor) at 29 deg, H = 30 d;
-* :func:`letter_table`: the ``letter`` preset, the conventions the rule chooses, under each reading;
+* :func:`letter_table`: the preset of the conventions the rule keeps (:data:`LETTER_PRESET`), under each
+  reading;
 * :func:`cell_table`: the base case in the paper's 20 d cell and in a 40 d one;
 * :func:`transient_table` (from run files, not committed data): the windows after the tilt.
 
@@ -72,6 +73,8 @@ STUDIES = (
           "cold-start-predicted-contacts", "regular", 1.0),
     Study("H8", "H4 + H7 with LMGC90's face gaps (a clipped face point's gap from its incident vertex)",
           "letter-vertex-gaps", "regular", 1.0, reference="letter"),
+    Study("H8", "H4 + H7 with LMGC90's face gaps, elongated pentagons of elliptic factor 1.25",
+          "letter-vertex-gaps", "elongated", 1.25, reference="letter"),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )
@@ -253,13 +256,13 @@ def grain_table(processed_dir, floors, conventions, *, grains=GRAINS, n_bootstra
     return table
 
 
-#: The preset of the chosen conventions, and its grains (shape, elliptic factor).
-LETTER_PRESET = "letter"
+#: The preset of the conventions the rule keeps (H4 + H7 + H8), and its grains (shape, elliptic factor).
+LETTER_PRESET = "letter-vertex-gaps"
 LETTER_GRAINS = (("regular", 1.0), ("elongated", 1.25))
 
 
 def letter_table(processed_dir, floors, conventions, *, n_bootstrap=2000):
-    """The slip laws of the ``letter`` preset's runs, by grain, under each reading (empty without runs).
+    """The slip laws of :data:`LETTER_PRESET`'s runs, by grain, under each reading (empty without runs).
 
     Returns
     -------
@@ -410,7 +413,7 @@ def build(processed_dir, out_dir, *, n_bootstrap=2000):
     dict
         The decision: the chosen reading and its fits of the paper campaign's two shapes, the
         simulation settings kept (:func:`settings_kept`), the elongated grain (:func:`best_grain`) and
-        the ``letter`` preset's fits under the chosen reading, by shape.
+        the fits of :data:`LETTER_PRESET` under the chosen reading, by shape.
     """
     processed_dir, out_dir = Path(processed_dir), Path(out_dir)
     floors = scatter_floors(processed_dir / "quick" / "replicas.json")

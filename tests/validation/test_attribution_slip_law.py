@@ -106,7 +106,8 @@ def test_lmgc90s_face_gaps_bring_the_regular_law_within_the_letters_tolerance(de
     chosen = convention_of(decision["chosen"])
     fit = fit_convention(rows, profiles, chosen, n_bootstrap=0)
     (recorded,) = [row for row in read_table(PROCESSED / "attribution" / "simulation.csv")
-                   if row["hypothesis"] == "H8" and row["runs"] == "setting" and convention_of(row) == chosen]
+                   if row["hypothesis"] == "H8" and row["shape"] == "regular" and row["runs"] == "setting"
+                   and convention_of(row) == chosen]
     assert fit.n_points == recorded["n_points"] == 11
     for name in ("A", "B"):
         assert getattr(fit, name) == pytest.approx(recorded[name], rel=REFIT_TOLERANCE)
