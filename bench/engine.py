@@ -37,6 +37,9 @@ from granular_slip.solver.nlgs import iterate
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
+#: LMGC90's ms per converged step at the same criterion on this machine's chutes of N grains, one core
+#: (bench/RESULTS.md, "Targets"; ../shared/lmgc90/README.md for the 407-grain chute: 54.7 and 56.6 ms)
+LMGC90_MS_PER_STEP = {407: 55.7, 1000: 250.0}
 C_SWEEP = HERE.parent.parent / "shared" / "bench" / "nsgs_sweep_limit.c"
 ANGLE = 29.0
 LENGTH = {407: 20, 1000: 40, 5000: 100, 500: 30, 2000: 50, 10000: 140, 20000: 200}
@@ -208,13 +211,19 @@ def run_c_reference(n_bodies, n_contacts, sweeps=300):
     return float(re.search(r"([\d.]+) M contact-updates/s", out).group(1)) * 1e6
 
 
+def _against_lmgc90(record):
+    """LMGC90's ms per step over the record's (nan for a size LMGC90 was not measured at)."""
+    return LMGC90_MS_PER_STEP.get(record["n_bodies"], float("nan")) / record["ms_per_step"]
+
+
 def markdown_table(records):
     """The records of one or more runs as a Markdown table; "× default" is the speed-up over the
-    first 'default' record of the same N (measured side by side in the same run)."""
-    lines = ["| N | variant | ms/step | × default | contacts | sweeps/step | converged | Quad residual (mean, max) "
-             "| M updates/s | C sweep M/s | ratio | detection µs/body | held B/body | peak B/body per step "
-             "| mean v_x after [m/s] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    first 'default' record of the same N (measured side by side in the same run), "× LMGC90" over
+    LMGC90's measured time per step (``LMGC90_MS_PER_STEP``; another run, so only indicative)."""
+    lines = ["| N | variant | ms/step | × default | × LMGC90 | contacts | sweeps/step | converged "
+             "| Quad residual (mean, max) | M updates/s | C sweep M/s | ratio | detection µs/body | held B/body "
+             "| peak B/body per step | mean v_x after [m/s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     default = {}
     for r in records:
         if r["variant"] == "default":
@@ -224,7 +233,7 @@ def markdown_table(records):
         residual = (f"{r['residual_quad_mean']:.1e}, {r['residual_quad_max']:.1e}" if "residual_quad_mean" in r
                     else "–")
         lines.append(f"| {r['n_bodies']} | {r['variant']} | {r['ms_per_step']:.1f} | {speedup:.2f} "
-                     f"| {r['contacts']:.0f} | {r['iterations_per_step']:.0f} | {r['converged_fraction']:.2f} "
+                     f"| {_against_lmgc90(r):.1f} | {r['contacts']:.0f} | {r['iterations_per_step']:.0f} | {r['converged_fraction']:.2f} "
                      f"| {residual} | {r['contact_updates_per_s'] / 1e6:.1f} | {r['c_sweep_updates_per_s'] / 1e6:.1f} "
                      f"| {r['ratio_to_c_sweep']:.2f} | {r['detection_us_per_body']:.2f} "
                      f"| {r['persistent_bytes_per_body']:.0f} | {r['peak_traced_bytes_per_body']:.0f} "
@@ -256,6 +265,7 @@ def main(argv=None):
             records.append(record)
             if not args.json:
                 print(f"N={record['n_bodies']:6d} {name:16s} {record['ms_per_step']:8.1f} ms/step "
+                      f"({_against_lmgc90(record):.1f}x LMGC90) "
                       f"{record['contacts']:7.0f} contacts {record['iterations_per_step']:7.0f} sweeps "
                       f"conv {record['converged_fraction']:.2f} "
                       f"{record['contact_updates_per_s'] / 1e6:5.1f} M upd/s (C {record['c_sweep_updates_per_s'] / 1e6:5.1f}) "

@@ -276,7 +276,8 @@ class SolverSection(_Section):
         Sweeps between two extrapolations, >= 1; None (the default): 1.
     threads : int or None
         Threads of the Gauss-Seidel sweep, 1 or 2 (``SolverSettings.threads``: with 2, another
-        sweep order, the same run on any machine); None (the default): 1.
+        sweep order, the same run on any machine, faster only with two free cores); None (the
+        default): 1.
     """
 
     section: ClassVar[str] = "solver"

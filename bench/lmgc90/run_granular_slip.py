@@ -49,6 +49,7 @@ def parse(argv):
     parser.add_argument("--anderson-memory", type=int, default=0,
                         help="Anderson extrapolation of the impulses over this many differences (0: plain)")
     parser.add_argument("--anderson-period", type=int, default=1, help="sweeps between two extrapolations")
+    parser.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads of the sweep")
     parser.add_argument("--max-displacement", type=float, default=0.5,
                         help="runaway guard, in smallest diameters per step (default 0.5)")
     parser.add_argument("--save-every", type=int, default=2000, help="steps between rewrites of the output")
@@ -71,7 +72,8 @@ def build(dep, args):
         tolerance=args.tolerance if args.tolerance is not None else float(dep["tolerance"]),
         max_iterations=args.max_sweeps if args.max_sweeps is not None else int(dep["max_iterations"]),
         criterion=args.criterion or str(dep["criterion"]), sweep_order=args.sweep_order,
-        check_interval=args.check_interval, skip_zero=args.skip_zero, anderson_memory=args.anderson_memory, anderson_period=args.anderson_period)
+        check_interval=args.check_interval, skip_zero=args.skip_zero, anderson_memory=args.anderson_memory, anderson_period=args.anderson_period,
+        threads=args.threads)
     alert = args.alert if args.alert is not None else float(dep["alert"])
     dt = args.dt if args.dt is not None else float(dep["dt"])
     return Simulation(scene, dt=dt, theta=float(dep["theta"]), solver=solver, alert_distance=alert,
@@ -173,7 +175,7 @@ def main(argv=None):
                 "contact_configuration": sim.contact_configuration, "face_gap": sim.detector.face_gap,
                 "sweep_order": s.sweep_order,
                 "check_interval": s.check_interval, "skip_zero": s.skip_zero, "anderson_memory": s.anderson_memory, "anderson_period": s.anderson_period,
-                "max_displacement": sim.max_displacement, "duration": args.duration, "flow_steps": flow_steps,
+                "threads": s.threads, "max_displacement": sim.max_displacement, "duration": args.duration, "flow_steps": flow_steps,
                 "sample_every": counts["sampling_interval"], "snapshot_every": counts["snapshot_interval"],
                 "window_steps": window_steps}
     out = args.out.resolve()

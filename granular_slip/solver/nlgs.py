@@ -52,7 +52,10 @@ class SolverSettings:
     threads : int
         1 or 2. With 2, each sweep visits the contacts inside two strips of the domain
         at once, then those across the strips (``solver.strips``): another Gauss-Seidel
-        order than one thread's, the same impulses on any machine.
+        order than one thread's, the same impulses on any machine. Two threads need two
+        free cores: their barriers spin, and beside busy processes a step takes several
+        times longer than on one thread (a sleeping wait, ``OMP_WAIT_POLICY=passive``,
+        loses the gain on free cores; ``bench/RESULTS.md``).
     """
 
     tolerance: float = 1e-4
