@@ -200,15 +200,20 @@ class GaussSeidel:
             With two threads, the bounds of the sweep's four segments and the order of the
             bodies (``solver.strips``).
         """
+        order = None   # the detection order
         if self.settings.sweep_order != "detection":
             height = contacts.points @ self._up
             if self.settings.sweep_order == "gravity":
                 height = -height
-            contacts = contacts.take(np.argsort(height, kind="stable"))
+            order = np.argsort(height, kind="stable")
         if self.settings.threads == 1:
-            return contacts, None
-        order, bounds, body_order = strip_segments(contacts.bodies, contacts.points, positions, periodic_length)
-        return contacts.take(order), (bounds, body_order)
+            return (contacts if order is None else contacts.take(order)), None
+        if order is None:
+            order = np.arange(contacts.n_contacts)
+        # the strips' order of the contacts in sweep order, composed into one rearrangement
+        strip_order, bounds, body_order = strip_segments(contacts.bodies[order], contacts.points[order], positions,
+                                                         periodic_length)
+        return contacts.take(order[strip_order]), (bounds, body_order)
 
     def forget(self):
         """Clear the warm-start memory: the next solve starts from zero impulses."""
