@@ -145,9 +145,8 @@ def main(argv=None):
                           order).iterations
             line.append(f"{tolerance:g}: {report.iterations} sw, {np.sum(states != reference)} other, Newton "
                         f"{', '.join(outcome)} | {own}")
-        rows, velocities, report = solved(problem, 1e-4)
         tic = time.perf_counter()
-        solved(problem, 1e-4)
+        rows, velocities, report = solved(problem, 1e-4)
         per_sweep = (time.perf_counter() - tic) / report.iterations
         states = law_states(rows)
         tic = time.perf_counter()
