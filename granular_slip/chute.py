@@ -80,9 +80,9 @@ def chute_simulation(config, solver=None):
     config : granular_slip.config.RunConfig
     solver : SolverSettings, optional
         Overrides the config's [solver] tolerance, cap, criterion, Anderson extrapolation and threads;
-        the alert distance, the runaway guard, the contact configuration and the face gap are the config's
+        the alert distance, the runaway guard, the contact configuration, the face gap and the wall's contact points are the config's
         (``solver.alert_scaled``, ``solver.max_displacement``, ``solver.contact_configuration``,
-        ``solver.face_gap``).
+        ``solver.face_gap``, ``solver.wall_contact_points``).
     """
     if solver is None:
         numerics = config.solver
@@ -99,6 +99,8 @@ def chute_simulation(config, solver=None):
         options["contact_configuration"] = config.solver.contact_configuration
     if config.solver.face_gap is not None:
         options["face_gap"] = config.solver.face_gap
+    if config.solver.wall_contact_points is not None:
+        options["wall_contact_points"] = config.solver.wall_contact_points
     return Simulation(scene, dt=config.dt(), theta=config.solver.theta, solver=solver, **options)
 
 

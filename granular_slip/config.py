@@ -265,6 +265,10 @@ class SolverSection(_Section):
         The gap of a face-to-face contact point clipped to the reference face: the clipped
         point's, or its incident vertex's, LMGC90's shadow overlap (``Simulation``'s
         ``face_gap``); None (the default): "clipped".
+    wall_contact_points : {"all", "two-lowest"} or None
+        A grain's contact points at the base: every vertex within the alert distance, or the two
+        lowest vertices on the base's side of the grain's centre, LMGC90's polygon-line contact
+        (``Simulation``'s ``wall_contact_points``); None (the default): "all".
     start_at_tilt : {"warm", "cold"} or None
         The first solve of the flow: "warm" starts from the deposit's last contact impulses,
         "cold" from zero, as an engine restarted from the deposit's positions and velocities
@@ -291,6 +295,7 @@ class SolverSection(_Section):
     max_displacement: float | None = _number(None, gt=0, le=1, optional=True)
     contact_configuration: str | None = _choice(None, "start", "predicted", optional=True)
     face_gap: str | None = _choice(None, "clipped", "vertex", optional=True)
+    wall_contact_points: str | None = _choice(None, "all", "two-lowest", optional=True)
     start_at_tilt: str | None = _choice(None, "warm", "cold", optional=True)
     anderson_memory: int | None = _integer(None, ge=0, optional=True)
     anderson_period: int | None = _integer(None, ge=1, optional=True)

@@ -118,6 +118,10 @@ class Simulation:
         reference face and is clipped to it (`granular_slip.contact.detection.FACE_GAPS`): the
         clipped point's (the default), or that of the incident vertex it was clipped from,
         LMGC90's shadow overlap, which keeps fewer second points within the alert distance.
+    wall_contact_points : {"all", "two-lowest"}
+        The points of a grain at a wall (`granular_slip.contact.detection.WALL_POINTS`): every
+        vertex within the alert distance (the default), or the two lowest of the vertices on the
+        wall's side of the grain's centre, LMGC90's polygon-line contact.
 
     Attributes
     ----------
@@ -139,7 +143,7 @@ class Simulation:
     """
 
     def __init__(self, scene, *, dt, theta=0.5, solver=None, alert_distance=None, max_displacement=0.5,
-                 contact_configuration="start", face_gap="clipped"):
+                 contact_configuration="start", face_gap="clipped", wall_contact_points="all"):
         self.dt = check_range("dt", dt, low=0.0, low_open=True)
         self.theta = check_range("theta", theta, low=0.5, high=1.0)
         self.contact_configuration = check_choice("contact_configuration", contact_configuration,
@@ -164,7 +168,7 @@ class Simulation:
                               stacklevel=2)
         self.detector = ContactDetector(compiled.local_vertices, compiled.vertex_offsets,
                                         compiled.wall_points, compiled.wall_normals,
-                                        compiled.periodic_length, face_gap)
+                                        compiled.periodic_length, face_gap, wall_contact_points)
         self.flow_layer = 2.0 * float(np.max(self.detector.radii))
         self.solver = GaussSeidel(self.settings, compiled.gravity)
         n = self.n_bodies

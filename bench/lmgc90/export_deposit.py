@@ -1,6 +1,6 @@
 """Write the deposit of a complete granular_slip run file as a plain NumPy archive for LMGC90.
 
-    python bench/lmgc90/export_deposit.py RUN.h5 OUT.npz [--perturb SEED [--amplitude V]]
+    python bench/lmgc90/export_deposit.py RUN.h5 OUT.npz [--perturb SEED [--amplitude V]] [--angle DEG]
 
 The first frame of a run file is the state at the tilt (the end of the deposit); the run's
 configuration is stored inside the file. The archive holds what another engine needs to start
@@ -22,6 +22,9 @@ the same flow from the same state, in SI units:
 ``--perturb SEED`` adds ``--amplitude`` (default 1e-6 m/s) times a standard normal draw of
 ``numpy.random.default_rng(SEED)`` to the v_x of every grain: another realisation of the same flow,
 the same for every engine that reads the archive (the flows diverge within a fraction of a second).
+``--angle DEG`` tilts the same deposit to another angle: a deposit settles under gravity normal to
+the base, so the state at the tilt does not depend on the angle, and one deposit serves a bracket
+of angles.
 """
 import argparse
 import math
@@ -76,7 +79,10 @@ def main(argv=None):
     parser.add_argument("out", type=Path, help="the deposit archive to write (.npz)")
     parser.add_argument("--perturb", type=int, metavar="SEED", help="another realisation: perturb v_x with this seed")
     parser.add_argument("--amplitude", type=float, default=1e-6, help="the perturbation's scale [m/s] (default 1e-6)")
+    parser.add_argument("--angle", type=float, metavar="DEG", help="tilt to this angle instead of the run's (0 < DEG < 90)")
     args = parser.parse_args(argv)
+    if args.angle is not None and not 0 < args.angle < 90:
+        sys.exit(f"export_deposit: error: --angle must be in (0, 90) degrees, got {args.angle}")
     if args.perturb is not None and args.perturb < 0:
         sys.exit(f"export_deposit: error: --perturb must be a seed >= 0, got {args.perturb}")
     if not args.amplitude > 0:
@@ -90,6 +96,8 @@ def main(argv=None):
     if run.frames[0].periodic_length is None or not math.isfinite(run.frames[0].periodic_length):
         sys.exit(f"export_deposit: error: {args.run} is not periodic along x")
     data = {**deposit(run), "perturbation_seed": -1, "perturbation_amplitude": 0.0}
+    if args.angle is not None:
+        data.update(angle_deg=args.angle, gravity=np.array(tilted_gravity(args.angle, run.config.chute.gravity)))
     if args.perturb is not None:
         data = perturbed(data, args.perturb, args.amplitude)
     np.savez(args.out, **data)

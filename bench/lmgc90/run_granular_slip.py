@@ -3,6 +3,7 @@
     python bench/lmgc90/run_granular_slip.py DEPOSIT.npz --duration S --out OUT.npz
         [--contact-configuration start|predicted] [--sweep-order ORDER] [--alert M]
         [--check-interval N] [--no-skip-zero] [--face-gap clipped|vertex]
+        [--wall-points all|two-lowest]
         [--anderson-memory M --anderson-period P] ...
 
 The scene is built from the archive's exact bodies and state at the tilt (not regenerated from the
@@ -22,7 +23,7 @@ import numpy as np
 
 from granular_slip import Scene, Simulation
 from granular_slip.config import RunConfig
-from granular_slip.contact.detection import FACE_GAPS
+from granular_slip.contact.detection import FACE_GAPS, WALL_POINTS
 from granular_slip.simulation import CONTACT_CONFIGURATIONS
 from granular_slip.solver import SolverSettings
 from granular_slip.solver.nlgs import SWEEP_ORDERS
@@ -42,6 +43,8 @@ def parse(argv):
     parser.add_argument("--sweep-order", choices=SWEEP_ORDERS, default=SolverSettings().sweep_order)
     parser.add_argument("--face-gap", choices=FACE_GAPS, default="clipped",
                         help="gap of a clipped face point: the clipped point's or its vertex's (LMGC90)")
+    parser.add_argument("--wall-points", choices=WALL_POINTS, default="all",
+                        help="a grain's base points: every vertex in the alert, or the two lowest (LMGC90)")
     parser.add_argument("--check-interval", type=int, default=SolverSettings().check_interval,
                         help="sweeps between convergence checks")
     parser.add_argument("--skip-zero", action=argparse.BooleanOptionalAction, default=SolverSettings().skip_zero,
@@ -78,7 +81,7 @@ def build(dep, args):
     dt = args.dt if args.dt is not None else float(dep["dt"])
     return Simulation(scene, dt=dt, theta=float(dep["theta"]), solver=solver, alert_distance=alert,
                       max_displacement=args.max_displacement, contact_configuration=args.contact_configuration,
-                      face_gap=args.face_gap)
+                      face_gap=args.face_gap, wall_contact_points=args.wall_points)
 
 
 def _with_time_step(config_toml, dt):
@@ -173,6 +176,7 @@ def main(argv=None):
     settings = {"engine": "granular_slip", "dt": dt, "theta": sim.theta, "norm": s.criterion,
                 "tolerance": s.tolerance, "max_sweeps": s.max_iterations, "alert": sim.alert_distance,
                 "contact_configuration": sim.contact_configuration, "face_gap": sim.detector.face_gap,
+                "wall_contact_points": sim.detector.wall_contact_points,
                 "sweep_order": s.sweep_order,
                 "check_interval": s.check_interval, "skip_zero": s.skip_zero, "anderson_memory": s.anderson_memory, "anderson_period": s.anderson_period,
                 "threads": s.threads, "max_displacement": sim.max_displacement, "duration": args.duration, "flow_steps": flow_steps,

@@ -311,6 +311,7 @@ def wall_contacts(
     const float64_t[:, ::1] wall_points,     # IN (n_walls, 2) [m]
     const float64_t[:, ::1] wall_normals,    # IN (n_walls, 2) unit, into the grains
     const float64_t[:, ::1] alerts,          # IN (n_walls, n_bodies) alert of each body at each wall [m]
+    bint two_lowest,                         # IN LMGC90's polygon-line rule instead of every vertex
     Py_ssize_t start,                        # IN first free row of the outputs
     int64_t[:, ::1] bodies,                  # OUT (capacity, 2), wall side -1 - wall
     int64_t[::1] keys,                       # OUT (capacity,)
@@ -319,14 +320,20 @@ def wall_contacts(
     float64_t[::1] gaps,                     # OUT (capacity,) [m]
     float64_t[:, :, ::1] arms,               # OUT (capacity, 2, 2) [m]
 ):
-    """One contact point per vertex within its body's alert of a wall line.
+    """Contact points of polygons within their alert of wall lines.
 
+    By default one point per vertex within the body's alert, midway between the
+    vertex and the line. With ``two_lowest`` (LMGC90's polygon-line contact,
+    ``mod_PLJCx``) only vertices on the wall's side of the body's centre count,
+    the two lowest of them within the alert are kept, and the point is the vertex.
     Returns the row after the last one written; the caller provides
     ``capacity >= start + n_walls * n_vertices``.
     """
     cdef Py_ssize_t w, b, k, count = start
     cdef Py_ssize_t n_body = positions.shape[0]
-    cdef float64_t nx, ny, px, py, d, qx, qy
+    cdef Py_ssize_t lowest[2]
+    cdef float64_t nx, ny, px, py, d, qx, qy, below, shift
+    cdef float64_t lowest_gap[2]
     with nogil:
         for w in range(wall_points.shape[0]):
             nx = wall_normals[w, 0]
@@ -336,12 +343,37 @@ def wall_contacts(
             for b in range(n_body):
                 if (positions[b, 0] - px) * nx + (positions[b, 1] - py) * ny - radii[b] > alerts[w, b]:
                     continue
+                if two_lowest:
+                    lowest[0] = -1
+                    lowest[1] = -1
+                    lowest_gap[0] = INFINITY
+                    lowest_gap[1] = INFINITY
+                    for k in range(offsets[b], offsets[b + 1]):
+                        below = (world_vertices[k, 0] - positions[b, 0]) * nx \
+                            + (world_vertices[k, 1] - positions[b, 1]) * ny
+                        d = (world_vertices[k, 0] - px) * nx + (world_vertices[k, 1] - py) * ny
+                        if below >= 0.0 or d > alerts[w, b]:
+                            continue
+                        if d < lowest_gap[0]:
+                            lowest[1] = lowest[0]
+                            lowest_gap[1] = lowest_gap[0]
+                            lowest[0] = k
+                            lowest_gap[0] = d
+                        elif d < lowest_gap[1]:
+                            lowest[1] = k
+                            lowest_gap[1] = d
                 for k in range(offsets[b], offsets[b + 1]):
                     d = (world_vertices[k, 0] - px) * nx + (world_vertices[k, 1] - py) * ny
-                    if d > alerts[w, b]:
-                        continue
-                    qx = world_vertices[k, 0] - 0.5 * d * nx
-                    qy = world_vertices[k, 1] - 0.5 * d * ny
+                    if two_lowest:
+                        if k != lowest[0] and k != lowest[1]:
+                            continue
+                        shift = 0.0
+                    else:
+                        if d > alerts[w, b]:
+                            continue
+                        shift = 0.5 * d
+                    qx = world_vertices[k, 0] - shift * nx
+                    qy = world_vertices[k, 1] - shift * ny
                     bodies[count, 0] = -1 - w
                     bodies[count, 1] = b
                     keys[count] = -1 - ((w * n_body + b) * MAX_VERTICES + (k - offsets[b]))

@@ -12,6 +12,9 @@ from granular_slip.validation import check_choice
 MAX_VERTICES = 64
 #: The gap of a clipped face-to-face point: the clipped point's, or its incident vertex's (LMGC90).
 FACE_GAPS = ("clipped", "vertex")
+#: The points of a polygon at a wall line: every vertex within the alert, midway to the line, or
+#: the two lowest vertices on the wall's side of the centre, at the vertex (LMGC90's polygon-line).
+WALL_POINTS = ("all", "two-lowest")
 #: Two contact points of a pair closer than this fraction of the largest bounding
 #: radius are merged into one (their Delassus block would be nearly singular).
 MERGE_DISTANCE = 1e-3
@@ -80,11 +83,19 @@ class ContactDetector:
         The gap of a face-to-face point where the incident edge is clipped to the
         reference face: the clipped point's, or its incident vertex's (LMGC90's
         shadow overlap; see ``_narrow.polygon_contacts``).
+    wall_contact_points : {"all", "two-lowest"}
+        The points of a polygon at a wall (`WALL_POINTS`): one per vertex within the alert,
+        midway between the vertex and the line; or, as LMGC90's polygon-line contact, the two
+        lowest vertices within the alert among those on the wall's side of the body's centre,
+        each point at its vertex (see ``_narrow.wall_contacts``).
     """
 
-    def __init__(self, local_vertices, offsets, wall_points, wall_normals, periodic_length, face_gap="clipped"):
+    def __init__(self, local_vertices, offsets, wall_points, wall_normals, periodic_length, face_gap="clipped",
+                 wall_contact_points="all"):
         check_choice("face_gap", face_gap, FACE_GAPS)
+        check_choice("wall_contact_points", wall_contact_points, WALL_POINTS)
         self.face_gap = face_gap
+        self.wall_contact_points = wall_contact_points
         self.local_vertices = np.ascontiguousarray(local_vertices, dtype=np.float64)
         self.offsets = np.ascontiguousarray(offsets, dtype=np.int64)
         if np.max(np.diff(self.offsets)) > MAX_VERTICES:
@@ -205,7 +216,8 @@ class ContactDetector:
         if self.wall_points.shape[0]:
             count = _narrow.wall_contacts(
                 self.world_vertices, self.offsets, positions, self.radii,
-                self.wall_points, self.wall_normals, wall_alerts, count, *buffers)
+                self.wall_points, self.wall_normals, wall_alerts, self.wall_contact_points == "two-lowest",
+                count, *buffers)
         return Contacts(*(b[:count] for b in buffers))
 
     def _candidate_pairs(self, positions, velocities, alert, horizon, motion):

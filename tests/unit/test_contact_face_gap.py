@@ -6,8 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from granular_slip.config import ConfigError, RunConfig
-from granular_slip.chute import chute_simulation
 from granular_slip.contact import ContactDetector
 
 MM = 1e-3
@@ -49,15 +47,3 @@ VERTEX = G0 + 1 * MM * math.sin(TILT)  # the edge's far vertex, past the face's 
 ])
 def test_a_clipped_point_takes_the_gap_the_setting_names(face_gap, alert, expected):
     np.testing.assert_allclose(_gaps(face_gap, alert), expected, rtol=1e-9)
-
-
-def test_face_gap_is_a_solver_key():
-    run = {"duration": 1.0, "averaging_window": 0.5, "sampling_interval": 0.01, "snapshot_interval": 0.1}
-    base = {"particles": {"shape": "regular"}, "chute": {"height": 5.0, "length": 5.0}, "run": run}
-    assert chute_simulation(RunConfig.from_dict(base)).detector.face_gap == "clipped"
-    chosen = RunConfig.from_dict({**base, "solver": {"face_gap": "vertex"}})
-    assert chute_simulation(chosen).detector.face_gap == "vertex"
-    with pytest.raises(ConfigError, match="solver.face_gap"):
-        RunConfig.from_dict({**base, "solver": {"face_gap": "point"}})
-    with pytest.raises(ValueError, match="face_gap"):
-        ContactDetector(*_squares()[:2], np.zeros((0, 2)), np.zeros((0, 2)), None, "point")

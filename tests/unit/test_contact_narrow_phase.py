@@ -39,10 +39,11 @@ def flatten(shapes):
     return np.ascontiguousarray(np.concatenate(shapes)), offsets
 
 
-def make_detector(shapes, walls=((), ()), periodic_length=None):
+def make_detector(shapes, walls=((), ()), periodic_length=None, wall_contact_points="all"):
     vertices, offsets = flatten(shapes)
     points, normals = (np.asarray(w, dtype=np.float64).reshape(-1, 2) for w in walls)
-    return ContactDetector(vertices, offsets, points, normals, periodic_length)
+    return ContactDetector(vertices, offsets, points, normals, periodic_length,
+                           wall_contact_points=wall_contact_points)
 
 
 def group_by_pair(contacts):
@@ -302,29 +303,77 @@ def test_pentagon_on_wall(height, tilt):
         np.testing.assert_allclose(on_wall, 0.5 * contacts.gaps, rtol=0, atol=1e-12 * D)
 
 
-def test_random_bodies_on_walls_against_vertex_heights():
+def random_bodies_at_walls(wall_contact_points):
+    """300 random bodies 10 d apart between two walls, their contacts and world vertices."""
     rng = np.random.default_rng(11)
     shapes = [random_shape(rng, rng.integers(3)) for _ in range(300)]
     wall_points = np.array([[0.0, 0.0], [0.0, 3 * D]])
     wall_normals = np.array([[0.0, 1.0], [np.sin(0.2), -np.cos(0.2)]])
-    detector = make_detector(shapes, walls=(wall_points, wall_normals))
+    detector = make_detector(shapes, walls=(wall_points, wall_normals), wall_contact_points=wall_contact_points)
     # bodies 10 d apart along x: they meet the walls, not each other
     positions = np.ascontiguousarray(np.column_stack((10 * D * np.arange(300), rng.uniform(0, 3 * D, 300))))
     angles = rng.uniform(0, 2 * np.pi, 300)
     contacts = detector.detect(positions, angles, ALERT)
     assert np.all(contacts.bodies[:, 0] < 0), "bodies far apart: only wall contacts"
+    vertices = [positions[b] + rotate(shape, angles[b]) for b, shape in enumerate(shapes)]
+    return contacts, positions, vertices, wall_points, wall_normals
+
+
+def test_random_bodies_on_walls_against_vertex_heights():
+    contacts, _, vertices, wall_points, wall_normals = random_bodies_at_walls("all")
     found = {key: sorted(contacts.gaps[rows]) for key, rows in group_by_pair(contacts).items()}
     expected = {}
-    for b, shape in enumerate(shapes):
-        vertices = positions[b] + rotate(shape, angles[b])
+    for b, corners in enumerate(vertices):
         for w in range(2):
-            heights = (vertices - wall_points[w]) @ wall_normals[w]
+            heights = (corners - wall_points[w]) @ wall_normals[w]
             if np.any(heights <= ALERT):
                 expected[(-1 - w, b)] = sorted(heights[heights <= ALERT])
     assert len(expected) > 20
     assert found.keys() == expected.keys()
     for key in expected:
         np.testing.assert_allclose(found[key], expected[key], rtol=0, atol=1e-12 * D)
+
+
+def test_two_lowest_wall_points_against_lmgc90s_rule():
+    """LMGC90's polygon-line contact, brute force: of the vertices on the wall's side of the
+    centre, the two lowest within the alert, each point at its vertex."""
+    contacts, positions, vertices, wall_points, wall_normals = random_bodies_at_walls("two-lowest")
+    groups = group_by_pair(contacts)
+    expected = {}
+    for b, corners in enumerate(vertices):
+        for w in range(2):
+            heights = (corners - wall_points[w]) @ wall_normals[w]
+            below = (corners - positions[b]) @ wall_normals[w] < 0
+            kept = np.flatnonzero(below & (heights <= ALERT))
+            if kept.size:
+                expected[(-1 - w, b)] = kept[np.argsort(heights[kept])][:2]
+    assert sum(len(k) == 2 for k in expected.values()) > 10
+    assert groups.keys() == expected.keys()
+    for (wall, b), kept in expected.items():
+        rows = groups[(wall, b)]
+        w = -1 - wall
+        order = np.argsort(contacts.gaps[rows])
+        np.testing.assert_allclose(contacts.points[rows][order], vertices[b][kept], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(contacts.gaps[rows][order], (vertices[b][kept] - wall_points[w]) @ wall_normals[w],
+                                   rtol=0, atol=1e-12 * D)
+        np.testing.assert_allclose(contacts.arms[rows, 1][order], vertices[b][kept] - positions[b], rtol=0, atol=1e-15)
+
+
+def test_a_pentagon_on_its_vertex_has_three_points_in_the_alert_but_two_lowest_keeps_two():
+    """An elongated pentagon (factor 1.5, vertex 0 on the minor axis) standing on a vertex, turned
+    0.02 rad, has both neighbours of that vertex within a letter-era alert (0.36 d) of the line,
+    at 0.31 and 0.34 d: "all" gives three points, "two-lowest" the vertex and its lower neighbour."""
+    pentagon = elliptic_polygon(5, 1.5, D, vertex_axis="minor")
+    angle = np.pi + 0.02
+    standing = rotate(pentagon, angle)
+    position = np.ascontiguousarray([[0.0, -standing[:, 1].min()]])
+    heights = np.sort(standing[:, 1] - standing[:, 1].min())
+    assert heights[1] < heights[2] < 0.36 * D < heights[3], "the scene: three vertices within the alert"
+    for rule, expected in (("all", 3), ("two-lowest", 2)):
+        detector = make_detector([pentagon], walls=([[0.0, 0.0]], [[0.0, 1.0]]), wall_contact_points=rule)
+        contacts = detector.detect(position, np.array([angle]), 0.36 * D)
+        assert contacts.n_contacts == expected
+        np.testing.assert_allclose(np.sort(contacts.gaps), heights[:expected], rtol=0, atol=1e-12 * D)
 
 
 # ----------------------------------------------------------- broad phase
