@@ -12,7 +12,7 @@ of the first step of two archives pair by pair (a pair's points by nearest posit
 bodies in index order, the normal turned with them) and prints: contacts and pairs found by one
 engine only and how much impulse they carry, the shared pairs where each engine has more points,
 the normal impulse of the pairs with as many points in both (in all, and the median ratio of a
-pair's second to first), the distances between matched points
+pair's second to first), the base's points (all, pressing), grains and normal impulse, the distances between matched points
 (in smallest diameters), the angles between their normals, the differences of their impulses, and
 the velocities after the step: the mean difference of v_x over the grains (a bias) and the
 root-mean-square differences of v and omega, against the velocity change of the step.
@@ -96,8 +96,15 @@ def compare(first_path, second_path):
     change = np.sqrt(np.mean(np.sum((v0[1] - v0[0]) ** 2, axis=1)))
     masses = runs[0]["masses"]
     scale = np.array(scale)
+    base = [s[0][:, 0] < 0 for s in sets]
     return {
         "contacts": [int(s[0].shape[0]) for s in sets], "pairs": [len(p) for p in pairs],
+        "base_points": [int(b.sum()) for b in base],
+        "base_points_pressing": [int(np.sum(s[3][b, 0] > 0)) for s, b in zip(sets, base)],
+        "base_grains": [len(set(s[0][b, 1].tolist())) for s, b in zip(sets, base)],
+        "base_normal_impulse": [float(s[3][b, 0].sum()) for s, b in zip(sets, base)],
+        "base_pairs_with_more_points": [sum(len(pairs[a][k]) > len(pairs[1 - a][k]) for k in shared if k[0] < 0)
+                                        for a in (0, 1)],
         "pairs_shared": len(shared), "pairs_only": [len(o) for o in only],
         "normal_impulse_of_pairs_only_share": [carried[a] / total[a] for a in (0, 1)],
         "shared_pairs_with_more_points": more,
