@@ -10,7 +10,7 @@
     granular-slip profiles RUN.h5 -o FIGURE.png
     granular-slip campaign {paper,quick,quick-replicas} [--jobs N | --scheduler ADDRESS] [--data DIR] [--only NAME ...] [--status]
     granular-slip carry {pack,unpack} PRESET [--data DIR]
-    granular-slip fit [--preset NAME] [--data DIR] [--json]
+    granular-slip fit [--preset NAME] [--reading package|letter] [--data DIR] [--json | -o FIT.json]
     granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
     granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--max-bisections N] [--low H] [--high H]
                         [--launch-angle DEG [--launch-duration S]]
@@ -44,6 +44,9 @@ from granular_slip.report import format_report, json_ready, run_report
 PROG = "granular-slip"
 #: File name of the picture of the last frame written by ``vtk --png``.
 LAST_FRAME_PNG = "last.png"
+#: The readings of ``fit --reading``, the default first: granular_slip.analysis.readings.READINGS, named
+#: here so that the parser does not import the analysis.
+FIT_READINGS = ("package", "letter")
 
 
 class CommandError(Exception):
@@ -251,10 +254,10 @@ def _campaign(args):
 
 
 def _attribution(args):
-    from granular_slip.analysis.attribution import build, transient_table, write_table
+    from granular_slip.analysis.attribution import DECISION, build, transient_table, write_table
 
     data = Path(args.data)
-    out = data / "processed" / "attribution" if args.output is None else Path(args.output)
+    out = data / DECISION.parent if args.output is None else Path(args.output)
     decision = build(data / "processed", out, n_bootstrap=args.bootstrap)
     for shape, fit in sorted(decision["fits"].items()):
         print(f"{shape}: A = {fit['A']:.3g} [{fit['A_low']:.3g}, {fit['A_high']:.3g}], B = {fit['B']:.3g} "
@@ -287,22 +290,24 @@ def _write_json(path, table):
 
 
 def _fit(args):
-    from granular_slip.analysis.fit import fit_table
+    from granular_slip.analysis.readings import reading_table
 
-    table = fit_table(args.data, args.preset)
+    table = reading_table(args.data, args.preset, args.reading)
     if not table:
         raise CommandError(f"no processed runs in {Path(args.data) / 'processed' / args.preset / 'runs.csv'}: "
                            f"run 'granular-slip campaign {args.preset}' first", 2)
     if args.output:
         _write_json(args.output, table)
-        print(f"fit written to {args.output}")
+        print(f"fit ({args.reading} reading) written to {args.output}")
         return
     if args.json:
         print(json.dumps(json_ready(table), allow_nan=False))
         return
+    print(f"reading: {args.reading} ({next(iter(table.values()))['reading_label']})")
+    points = "steady, flowing runs" if args.reading == "package" else "steady, flowing runs of positive reading"
     for group, entry in table.items():
         if entry["A"] is None:
-            print(f"{group:18s} no fit ({entry['n_points']} steady, flowing runs; 3 needed)")
+            print(f"{group:18s} no fit ({entry['n_points']} {points}; 3 needed)")
         else:
             print(f"{group:18s} A = {entry['A']:.3g} [{entry['A_ci'][0]:.3g}, {entry['A_ci'][1]:.3g}]  "
                   f"B = {entry['B']:.3g} [{entry['B_ci'][0]:.3g}, {entry['B_ci'][1]:.3g}]  "
@@ -414,6 +419,11 @@ def build_parser():
 
     fit = commands.add_parser("fit", help="fit v_slip/(gamma_dot d) = A (r/(1-r))^B to a campaign's runs")
     fit.add_argument("--preset", default="paper", help="campaign whose processed runs to fit (default paper)")
+    fit.add_argument("--reading", choices=FIT_READINGS, default=FIT_READINGS[0],
+                     help="the slip number fitted: package, the package's wall measurement (runs.csv: v_slip of the "
+                          "base grains, γ̇ over layers 2-4; default), or letter, the decision rule's reading "
+                          "(processed/attribution/decision.json: v_slip and γ̇ of the bulk's Bagnold profile at "
+                          "the wall, from the runs' profiles)")
     fit.add_argument("--data", default="data", metavar="DIR")
     fit.add_argument("--json", action="store_true", help="print one JSON object")
     fit.add_argument("-o", "--output", metavar="FIT.json", help="write the JSON object to this file (atomically)")

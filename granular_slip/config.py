@@ -16,9 +16,10 @@ in ``_deg``. Every section is validated on construction, and every error is a
 Only ``[run]`` is required in TOML: its keys ``duration``, ``averaging_window``,
 ``sampling_interval`` and ``snapshot_interval`` have no default.
 
-A configuration is also refused when its run would not fit: a bed of more than
-`MAX_GRAINS` grains, or a run whose memory (`estimate_run`) exceeds `MEMORY_SHARE`
-of this machine's memory (`machine_memory`).
+A configuration is also refused when its run's summary could not be made, a bed thinner
+than the second slab of the wall shear-rate band (`granular_slip.sampling.band_floor`), and
+when its run would not fit: a bed of more than `MAX_GRAINS` grains, or a run whose memory
+(`estimate_run`) exceeds `MEMORY_SHARE` of this machine's memory (`machine_memory`).
 """
 import functools
 import hashlib
@@ -33,6 +34,7 @@ from typing import ClassVar
 import tomli_w
 
 from granular_slip.chute import DEPOSIT_SOLID_FRACTION, MAX_SETTLE_FACTOR, bed_grains
+from granular_slip.sampling import SHEAR_RATE_BAND, band_floor
 
 #: Default scaled time step dt sqrt(g / d_p), used when neither solver.dt nor solver.dt_scaled is given.
 DEFAULT_DT_SCALED = 0.01
@@ -192,7 +194,9 @@ class Chute(_Section):
     angle_deg : float
         Inclination theta [degrees], in [0, 90).
     height : float
-        Bed height H / d_p [1], > 0.
+        Bed height H / d_p [1], at least the height of the second slab of the wall shear-rate band
+        (:func:`granular_slip.sampling.band_floor` of ``run.slab_width``: 2 for slabs of 1 d_p),
+        below which the run's wall shear rate has fewer than two slabs to fit.
     length : float
         Periodic length / d_p [1], >= 5.
     gravity : float
@@ -330,7 +334,9 @@ class RunSettings(_Section):
     seed : int
         Seed of the random generator, >= 0.
     slab_width : float
-        Width of the slabs of the profiles, in units of d_p [1], > 0.
+        Width of the slabs of the profiles, in units of d_p [1], > 0, with at least two slab
+        centres strictly inside the wall shear-rate band
+        (:data:`granular_slip.sampling.SHEAR_RATE_BAND`): below 1.6, or between 2 and 8/3.
     contact_stress : {"every_step"} or None
         How the profiles' contact stress averages the window. None (the default, and what the
         paper campaign ran): the single-step contact forces of the window's sample frames, one
@@ -355,6 +361,10 @@ class RunSettings(_Section):
         super().__post_init__()
         if self.averaging_window > self.duration:
             self._fail("averaging_window", f"> 0 and <= run.duration = {self.duration!r}")
+        if band_floor(self.slab_width) is None:
+            low, high = SHEAR_RATE_BAND
+            self._fail("slab_width", f"> 0 with two slab centres (k + 1/2) run.slab_width strictly inside the "
+                                     f"wall shear-rate band ({low:g} d, {high:g} d): below 1.6, or between 2 and 8/3")
 
     def times_scaled(self, factor):
         """The times of this section (every key in seconds) multiplied by ``factor``, as a dict.
@@ -566,6 +576,14 @@ class RunConfig:
                 f"chute.launch_duration = {self.chute.launch_duration!r} is out of range: must be >= the time step "
                 f"{self.dt()!r} s and <= run.duration - run.averaging_window = {observed!r} s (the window observes "
                 "chute.angle_deg)"
+            )
+        floor = band_floor(self.run.slab_width)
+        if self.chute.height < floor:
+            low, high = SHEAR_RATE_BAND
+            raise ConfigError(
+                f"chute.height = {self.chute.height!r} is out of range: must be >= {floor:g} with run.slab_width = "
+                f"{self.run.slab_width:g} (the bed must reach the second slab centred in the wall shear-rate band, "
+                f"{low:g} d to {high:g} d above the base)"
             )
         _check_resources(self)
 

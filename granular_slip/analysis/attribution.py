@@ -97,7 +97,9 @@ def scatter_floors(replicas_json):
             if shape in LETTER_SLIP_LAWS}
 
 
-def _profiles(processed, rows):
+def load_profiles(processed, rows):
+    """The committed profiles of ``rows`` (``processed/profiles/<name>.npz``) that
+    :func:`~granular_slip.analysis.conventions.wall_reading` reads, one mapping per row, in order."""
     out = []
     for row in rows:
         with np.load(Path(processed) / "profiles" / f"{row['name']}.npz") as data:
@@ -122,7 +124,7 @@ def _record(fit, shape, floors, **columns):
 def _fits(directory, rows, conventions, shape, floors, n_bootstrap, *, cost=True, **columns):
     """The :func:`_record` of ``rows`` (of ``directory``'s profiles) under each convention, with
     ``columns`` and, with ``cost``, ``wall_hours`` (the rows' simulation cost)."""
-    profiles = _profiles(directory, rows)
+    profiles = load_profiles(directory, rows)
     if cost:
         columns["wall_hours"] = sum(row["wall_seconds"] for row in rows) / 3600
     return [_record(fit_convention(rows, profiles, convention, n_bootstrap=n_bootstrap), shape, floors, **columns)
@@ -179,6 +181,17 @@ def chosen_convention(table):
 def convention_of(row):
     """The :class:`Convention` of a row of :func:`analysis_table` (or of ``decision.json``'s ``chosen``)."""
     return Convention(row["shear_rate"], row["slip_velocity"], row["strain_rate"], row["wall_friction"])
+
+
+#: Where :func:`build` writes the decision by default, under the data/ directory.
+DECISION = Path("processed") / "attribution" / "decision.json"
+
+
+def decided_convention(data_dir):
+    """The reading the decision rule chose, from ``data_dir`` / :data:`DECISION` (Convention), or None
+    when :func:`build` has not written it there."""
+    path = Path(data_dir) / DECISION
+    return convention_of(json.loads(path.read_text())["chosen"]) if path.exists() else None
 
 
 def simulation_table(processed_dir, floors, conventions, *, studies=STUDIES, n_bootstrap=2000):
@@ -300,7 +313,7 @@ def cell_table(processed_dir, conventions):
     paper = [row for row in read_rows(processed_dir / "paper" / "runs.csv") if row["name"] == probe["name"]]
     table = []
     for directory, row in (("paper", paper[0]), (CELL_PROBE, probe)):
-        (profile,) = _profiles(processed_dir / directory, [row])
+        (profile,) = load_profiles(processed_dir / directory, [row])
         for convention in conventions:
             reading = wall_reading(row, profile, convention)
             table.append({"cell": directory, "length": row["length"], "tolerance": row["tolerance"],
@@ -321,11 +334,8 @@ def transient_table(data_dir, *, studies=STUDIES):
         The rows of each run, with ``preset`` and ``name`` first.
     """
     data_dir = Path(data_dir)
-    conventions = [PACKAGE_CONVENTION]
-    decision = data_dir / "processed" / "attribution" / "decision.json"
-    if decision.exists():
-        chosen = json.loads(decision.read_text())["chosen"]
-        conventions.append(convention_of(chosen))
+    chosen = decided_convention(data_dir)
+    conventions = [PACKAGE_CONVENTION] + ([] if chosen is None else [chosen])
     table = []
     for preset in dict.fromkeys(study.preset for study in studies):
         for name in preset_configs(preset):

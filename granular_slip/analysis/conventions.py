@@ -226,6 +226,8 @@ class ConventionFit:
         95 % bootstrap intervals (NaN without a fit).
     inertial_number, rolling_over_sliding, flow_rate_excess : tuple of float
         (min, max) over the runs.
+    method : str or None
+        The fit's estimator and intervals (``SlipLawFit.method``); None without a fit.
     """
 
     convention: Convention
@@ -238,6 +240,7 @@ class ConventionFit:
     inertial_number: tuple
     rolling_over_sliding: tuple
     flow_rate_excess: tuple
+    method: str | None = None
 
 
 def fit_convention(rows, profiles, convention, *, n_bootstrap=2000, seed=0):
@@ -264,15 +267,16 @@ def fit_convention(rows, profiles, convention, *, n_bootstrap=2000, seed=0):
     if len(points) >= 3:
         fit = fit_slip_law(*zip(*points), n_bootstrap=n_bootstrap, seed=seed)
         A, B, A_ci, B_ci = fit.A, fit.B, tuple(map(float, fit.A_ci)), tuple(map(float, fit.B_ci))
+        method = fit.method
     else:
-        A, B, A_ci, B_ci = math.nan, math.nan, nan2, nan2
+        A, B, A_ci, B_ci, method = math.nan, math.nan, nan2, nan2, None
 
     def span(name):
         values = [getattr(r, name) for r in readings if math.isfinite(getattr(r, name))]
         return (float(min(values)), float(max(values))) if values else nan2
 
     return ConventionFit(convention, len(rows), len(points), float(A), float(B), A_ci, B_ci,
-                         span("inertial_number"), span("rolling_over_sliding"), span("flow_rate_excess"))
+                         span("inertial_number"), span("rolling_over_sliding"), span("flow_rate_excess"), method)
 
 
 def letter_score(fit, shape, *, floor_A, floor_B):

@@ -466,6 +466,34 @@ def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
     return entry
 
 
+def campaign_rows(data_dir, preset):
+    """The rows of a campaign's ``runs.csv``: ``data_dir/processed/<preset>/runs.csv``.
+
+    Raises
+    ------
+    ValueError
+        An unknown preset.
+    """
+    if preset not in PRESETS:
+        raise ValueError(f"campaign_rows: unknown preset {preset!r}: presets are {', '.join(PRESETS)}")
+    return read_rows(Path(data_dir) / "processed" / preset / "runs.csv")
+
+
+def fit_groups(rows, preset):
+    """The groups `fit_table` fits: ``{name: (shape, elliptic_factor)}``, those holding a row of ``rows``.
+
+    ``"elongated"`` (the preset's base elliptic factor, :data:`granular_slip.campaign.PRESETS`,
+    that of the letter's "elongated" pentagons), ``"regular"``, and ``"elongated_ef<f>"`` for
+    every elongated factor present, in this order.
+    """
+    base_factor = float(PRESETS[preset].base["particles"]["elliptic_factor"])
+    groups = [("elongated", "elongated", base_factor), ("regular", "regular", 1.0)]
+    factors = sorted({row["elliptic_factor"] for row in select_rows(rows, shape="elongated")})
+    groups += [(f"elongated_ef{factor:g}", "elongated", factor) for factor in factors]
+    return {name: (shape, factor) for name, shape, factor in groups
+            if select_rows(rows, shape=shape, elliptic_factor=factor)}
+
+
 def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
     """Slip-law fits of a campaign's runs, by shape and by elliptic factor.
 
@@ -482,29 +510,20 @@ def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
     Returns
     -------
     dict of str to dict
-        ``"elongated"`` (the runs of the preset's base elliptic factor),
-        ``"regular"``, and ``"elongated_ef<f>"`` for every elongated factor present,
-        each with ``shape``, ``elliptic_factor``, ``n_points``, ``n_excluded``,
-        ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats), ``method`` and
-        ``reduced_chi2`` (`reduced_chi_square` over the runs' batch-means errors, None
-        without them) and ``reduced_chi2_bound`` (`chi_square_bound` of its degrees of
-        freedom); the fit values are None with fewer than 3 eligible runs. A
-        group without any run is absent.
+        One entry per group of `fit_groups`, each with ``shape``, ``elliptic_factor``,
+        ``n_points``, ``n_excluded``, ``A``, ``B``, ``A_ci``, ``B_ci`` (lists of two floats),
+        ``method`` and ``reduced_chi2`` (`reduced_chi_square` over the runs' batch-means
+        errors, None without them) and ``reduced_chi2_bound`` (`chi_square_bound` of its
+        degrees of freedom); the fit values are None with fewer than 3 eligible runs. A group
+        without any run is absent.
 
     Raises
     ------
     ValueError
         An unknown preset.
     """
-    if preset not in PRESETS:
-        raise ValueError(f"fit_table: unknown preset {preset!r}: presets are {', '.join(PRESETS)}")
-    rows = read_rows(Path(data_dir) / "processed" / preset / "runs.csv")
-    base_factor = float(PRESETS[preset].base["particles"]["elliptic_factor"])
-    groups = [("elongated", "elongated", base_factor), ("regular", "regular", 1.0)]
-    factors = sorted({row["elliptic_factor"] for row in select_rows(rows, shape="elongated")})
-    groups += [(f"elongated_ef{factor:g}", "elongated", factor) for factor in factors]
-    entries = {}  # one fit per (shape, factor): "elongated" is also an "elongated_ef..." group
-    for _, shape, factor in groups:
-        if (shape, factor) not in entries and select_rows(rows, shape=shape, elliptic_factor=factor):
-            entries[shape, factor] = _entry(rows, shape, factor, n_bootstrap, seed)
-    return {key: dict(entries[shape, factor]) for key, shape, factor in groups if (shape, factor) in entries}
+    rows = campaign_rows(data_dir, preset)
+    groups = fit_groups(rows, preset)
+    # one fit per (shape, factor): "elongated" is also an "elongated_ef..." group
+    entries = {group: _entry(rows, *group, n_bootstrap, seed) for group in dict.fromkeys(groups.values())}
+    return {name: dict(entries[group]) for name, group in groups.items()}

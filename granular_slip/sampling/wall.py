@@ -96,6 +96,36 @@ def band_shear_rate(y, velocity_x, diameter, band=SHEAR_RATE_BAND):
     return float(np.sum((y - y.mean()) * (vx - vx.mean())) / np.sum((y - y.mean()) ** 2))
 
 
+def band_floor(slab_width, band=SHEAR_RATE_BAND):
+    """The height a bed must reach for `band_shear_rate` to have two slabs in ``band``, in diameters.
+
+    The lower edge of the second slab whose centre ``(k + 1/2) w`` lies strictly inside ``band``: a
+    centre on a band edge is left out, as the mean diameter d shifts it to either side of the edge.
+
+    Parameters
+    ----------
+    slab_width : float
+        Slab width w in diameters, > 0.
+    band : tuple of float
+        In diameters.
+
+    Returns
+    -------
+    float or None
+        None when fewer than two slab centres lie inside the band.
+
+    Examples
+    --------
+    >>> band_floor(1.0), band_floor(0.5), band_floor(2.0)
+    (2.0, 1.5, None)
+    """
+    low, high = band
+    first = math.floor(low / slab_width - 0.5) + 1  # the lowest slab whose centre lies above low
+    if (first + 1.5) * slab_width >= high:
+        return None
+    return (first + 1) * slab_width
+
+
 class WallSlip:
     """Slip velocity and its sliding and rolling parts, wall shear rate, wall friction.
 

@@ -39,6 +39,7 @@ def foreign_h5(tmp_path):
     ({"run": {"averaging_window": 0.004}}, ("run.averaging_window", "at least 3 samples")),
     ({"particles": {"shape": "round"}}, ("particles.shape = 'round'",)),
     ({"chute": {"height": 1e9}}, ("chute.height = 1000000000.0 is out of range", "about 1.2e+10 grains (≈ 265 TiB)")),
+    ({"chute": {"height": 0.2}}, ("chute.height = 0.2 is out of range: must be >= 2 with run.slab_width = 1",)),
 ])
 def test_run_rejects_a_bad_config(capsys, tmp_path, sections, fragments):
     config = write_config(tmp_path, **sections)

@@ -1,6 +1,7 @@
 """The chute at the edges of its parameter space: tiny ChuteRun and
-chute_simulation cases (steepest and flat chute, a 100 d column, one layer,
-monodisperse and very elongated grains, the time-step bounds).
+chute_simulation cases (steepest and flat chute, a 100 d column, monodisperse
+and very elongated grains, the time-step bounds), and a single layer of grains
+on the base, below the thinnest bed of a run.
 
 Each test checks, besides its physical fact, that the state stays finite, that
 the mean interpenetration over the contacts of every step stays <= 1 % d and
@@ -20,6 +21,7 @@ from granular_slip.analysis.steady import VELOCITY_DRIFT
 from granular_slip.chute import at_rest, bed_height, chute_simulation
 from granular_slip.chute_run import ChuteRun
 from granular_slip.config import Base, Chute, Particles, RunConfig, RunSettings, SolverSection
+from tests.conftest import deposit_scene
 
 D = 1e-3  # particles.diameter default [m]
 G = 9.81
@@ -188,8 +190,6 @@ def test_hundred_diameter_column_deposits():
 
 # --------------------------------------------------------- grains at the edges
 DEPOSITS = {
-    # 9 grains: fewer than the lattice's 9 columns of L = 12 d, a single row on the base
-    "single layer": dict(particles=Particles(), height=0.7, length=12.0),
     "monodisperse": dict(particles=Particles(polydispersity=0.0)),
     "elliptic factor 3": dict(particles=Particles(shape="elongated", elliptic_factor=3.0)),
 }
@@ -206,13 +206,27 @@ def test_deposit_at_shape_extremes(name):
     # after the first at-rest check: measured 4e-4 (elliptic factor 3) at it, 2e-6 400 steps later
     assert base_normal_impulse(sim) == pytest.approx(weight_impulse(sim), rel=1e-4)
     contacts = sim.contacts
-    if name == "single layer":
-        loaded = contacts.bodies[(contacts.bodies[:, 0] < 0) & (sim.impulses[:, 0] > 0), 1]
-        assert np.array_equal(np.unique(loaded), np.arange(sim.n_bodies))  # every grain on the base
     if name == "monodisperse":
         assert np.ptp(sim.scene.diameters) < 1e-12 * D
     # measured: the largest single overlap (an impact) 2.1 % d for elliptic factor 3, whose tips
-    # swing in fast, 0.35 % d monodisperse, 3.5e-5 d for the single layer; per-step mean <= 2.8e-4 d
+    # swing in fast, 0.35 % d monodisperse; per-step mean <= 2.8e-4 d
+    assert_sane(sim, recorder, sim.statistics, 0)
+
+
+def test_single_layer_deposit_rests_on_the_base():
+    """9 regular pentagons side by side above a periodic base of 12 d: a bed thinner than a run's
+    (chute.height >= 2), so a scene rather than a chute configuration. Every grain comes to rest
+    on the base, which carries the weight."""
+    sim = Simulation(deposit_scene(n_columns=9, n_rows=1, elliptic_factor=1.0, spacing=12.0 / 9),
+                     dt=0.01 * math.sqrt(D / G), solver=SolverSettings(tolerance=1e-4, max_iterations=20000))
+    recorder = OverlapRecorder()
+    assert settle(sim, recorder)
+    sim.run(400, callback=recorder)
+    assert base_normal_impulse(sim) == pytest.approx(weight_impulse(sim), rel=1e-4)
+    contacts = sim.contacts
+    loaded = contacts.bodies[(contacts.bodies[:, 0] < 0) & (sim.impulses[:, 0] > 0), 1]
+    assert np.array_equal(np.unique(loaded), np.arange(sim.n_bodies))
+    # measured: the largest single overlap 3.3e-5 d, per-step mean <= 2.2e-6 d
     assert_sane(sim, recorder, sim.statistics, 0)
 
 

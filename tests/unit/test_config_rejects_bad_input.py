@@ -71,6 +71,7 @@ BAD_VALUES = [
     ("run", "checkpoint_interval", 2.5, "an integer >= 1"),
     ("run", "seed", -1, ">= 0"),
     ("run", "slab_width", 0.0, "> 0"),
+    ("run", "slab_width", 1.8, "two slab centres (k + 1/2) run.slab_width strictly inside the wall shear-rate band"),
 ]
 
 
@@ -115,6 +116,20 @@ def test_a_launch_must_last_a_step_and_end_before_the_window(duration):
         RunConfig.from_dict(data)
     assert_one_line_naming(exc_info, f"chute.launch_duration = {duration!r}", ">= the time step",
                            "<= run.duration - run.averaging_window = 0.5 s")
+
+
+# slabs centred inside the band (1 d, 4 d): of 1 d at 1.5, 2.5, 3.5 d (the second from 2 d), of 0.5 d at
+# 1.25, 1.75, ... d (from 1.5 d), of 2.5 d at 1.25 and 3.75 d (from 2.5 d)
+@pytest.mark.parametrize(("slab_width", "floor"), [(1.0, 2.0), (0.5, 1.5), (2.5, 2.5)])
+def test_a_bed_below_the_second_slab_of_the_wall_band_is_rejected(slab_width, floor):
+    data = with_value("run", "slab_width", slab_width)
+    data["chute"] = {"height": floor}
+    assert RunConfig.from_dict(data).chute.height == floor
+    data["chute"] = {"height": floor - 0.01}
+    with pytest.raises(ConfigError) as exc_info:
+        RunConfig.from_dict(data)
+    assert_one_line_naming(exc_info, f"chute.height = {floor - 0.01!r} is out of range",
+                           f"must be >= {floor:g} with run.slab_width = {slab_width:g}", "wall shear-rate band")
 
 
 def test_unknown_key_is_rejected_by_name():

@@ -44,7 +44,7 @@ def test_a_bed_beyond_the_grain_ceiling_is_refused_naming_its_key(chute, named, 
         assert fragment in message
 
 
-@pytest.mark.parametrize(("height", "length"), [(4.0, 8.0), (6.0, 12.0), (0.1, 5.0)])
+@pytest.mark.parametrize(("height", "length"), [(4.0, 8.0), (6.0, 12.0), (2.0, 5.0)])
 def test_the_grain_estimate_is_the_number_of_grains_the_scene_places(height, length):
     config = RunConfig.from_dict({**VALID, "chute": {"height": height, "length": length}})
     assert chute_scene(config).n_bodies == max(1, round(bed_grains(height, length)))
