@@ -1,4 +1,4 @@
-"""The cost of a campaign's finished runs, from its runs.csv, as the markdown table of RESULTS.md.
+"""The cost of a campaign's finished runs, from its runs.csv, as the markdown table of docs/studies/campaign-cost.md.
 
 Per run: Gauss-Seidel sweeps per step (mean), steps at the sweep cap, wall seconds and wall seconds
 per simulated second (deposit and flow), as recorded by the campaign (`wall_seconds` adds the

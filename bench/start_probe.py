@@ -4,7 +4,7 @@ Each probe is the quick preset's run with the cell, shape and mu_pw given, depos
 tilted, and run for ``--duration`` seconds of flow (the last half averaged); it prints one JSON line
 per seed with the window's mean velocity [m/s]. A deposit that the tilt does not set flowing stays
 at rest (a mean velocity of 1e-4 m/s or less); one that starts is at some tenths of a metre per
-second after 1 s. This is how the quick cell's angle was chosen (data/README.md, processed/quick).
+second after 1 s. This is how the quick cell's angle was chosen (docs/studies/quick-campaign.md).
 
 Usage: python bench/start_probe.py --angle 32 --height 15 --length 10 --shape regular --mu-pw 0.65 --seeds 0-7
 """

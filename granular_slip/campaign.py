@@ -82,7 +82,7 @@ class Preset:
 #:   which puts the 41 runs out of reach; the 20 d cell halves the bodies, and on the
 #:   convergence front (bench/steady_front.py) tolerance 1e-3 costs half of 1e-4 with no trend of the slip
 #:   number, phi or the stress ratio beyond the run-to-run scatter. The base case is run both ways
-#:   and compared in data/README.md, so the choice is a measurement, not an assumption.
+#:   and compared in docs/studies/paper-campaign.md, so the choice is a measurement, not an assumption.
 PAPER_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5},
     "base": {"friction": 0.8},

@@ -5,7 +5,7 @@ time step dt sqrt(g / d_p), the theta of the Moreau-Jean scheme, the
 Gauss-Seidel tolerance (LMGC90's 'Quad' norm), the sweep cap and the Anderson
 extrapolation. The plain front they
 were chosen on is ``data/processed/convergence/steady_front.json``
-(``bench/steady_front.py``; table in ``bench/RESULTS.md``, figure
+(``bench/steady_front.py``; table in ``docs/studies/tolerance-and-time-step.md``, figure
 ``figures/tradeoff.py``). On it, the window averages of the letter's
 observables scatter chaotically from run to run (the slip number by ~30 %,
 mu_w by ~2.5 %), more than any trend with the tolerance, so the presets are

@@ -55,7 +55,7 @@ class SolverSettings:
         order than one thread's, the same impulses on any machine. Two threads need two
         free cores: their barriers spin, and beside busy processes a step takes several
         times longer than on one thread (a sleeping wait, ``OMP_WAIT_POLICY=passive``,
-        loses the gain on free cores; ``bench/RESULTS.md``).
+        loses the gain on free cores; ``docs/studies/two-threads.md``).
     """
 
     tolerance: float = 1e-4

@@ -29,6 +29,21 @@ def _text(path):
     return " ".join(BeautifulSoup(path.read_text(), "html.parser").get_text(" ").split())
 
 
+#: TeX left in a page's visible text: a superscript or subscript group, a command with an argument
+#: or a dollar-delimited span (MathJax typesets only what MyST put in math elements).
+UNRENDERED_TEX = re.compile(r"\^\{|_\{|\\[A-Za-z]+\{|\$[^$\s][^$]*\$")
+
+
+def _prose(path):
+    """The visible text of an HTML page outside its math, code and scripts, whitespace collapsed."""
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup(path.read_text(), "html.parser")
+    for element in soup.select(".math, script, style, pre, code, .highlight"):
+        element.decompose()
+    return " ".join(soup.get_text(" ").split())
+
+
 def test_report_builds_with_the_numbers_of_data(tmp_path):
     result = subprocess.run([sys.executable, str(ROOT / "paper" / "build.py"), "--output", str(tmp_path)],
                             cwd=ROOT, capture_output=True, text=True, timeout=900)
@@ -49,6 +64,10 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     table = fit_table(paths.DATA, paths.preset())
     assert variables["preset"] == paths.preset()
     assert variables["n_runs"] == str(len(read_rows(paths.runs_csv())))
+    for page in sorted(html.rglob("*.html")):
+        if page.name not in ("genindex.html", "search.html") and not page.relative_to(html).parts[0].startswith("_"):
+            found = UNRENDERED_TEX.search(_prose(page))
+            assert found is None, f"{page.name}: unrendered TeX {found.group(0)!r} in {_prose(page)[max(0, found.start() - 60):found.end() + 60]!r}"
     pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison", "runs")}
     for shape in ("elongated", "regular"):
         entry = table.get(shape)

@@ -321,7 +321,7 @@ def test_a_trial_that_outruns_the_time_step_flows(monkeypatch, tmp_path):
 def test_a_launched_trial_is_judged_over_its_longer_window(monkeypatch, tmp_path):
     class Fluctuating:
         """Stands in for ChuteRun: a steady flow at 0.5 m/s fluctuating by 4 % with a 2 s period
-        (as the 28 deg, 25 d trial of data/README.md), falling over its last second."""
+        (as the 28 deg, 25 d trial of docs/studies/hstop.md), falling over its last second."""
 
         def __init__(self, config, path, resume):
             t = np.arange(1, 701) * 0.01

@@ -63,14 +63,14 @@ from granular_slip.presets import CAMPAIGN_SOLVER
 from granular_slip.simulation import RunawayVelocity
 
 #: Longest observation of a bed still slowing, tilted from rest [s]: three times the observation.
-#: From rest, 7 of the 46 trials of the first h_stop measurement (data/README.md) were judged stopped
+#: From rest, 7 of the 46 trials of the first h_stop measurement (docs/studies/hstop.md) were judged stopped
 #: under two verdicts while still moving at 0.012-0.15 m/s after 2 s, each the lower end of its angle's bracket.
 MAX_OBSERVATION = 6.0
 #: Longest observation of a bed still slowing after its launch [s]: twice OBSERVATION_AFTER_LAUNCH.
 #: After 6 s the 26 deg 32 d bed was losing about 0.05 m/s per second at 0.15-0.2 m/s, so that it would
 #: come to rest within some 4 s more if it kept slowing so. Observed longer, beds near theta1 did not
 #: all go on slowing: at 27 deg the 21.5 d bed slowed to 0.09 m/s at 7-9 s of flow (launch included), then sped
-#: up to 0.15 m/s at 10 s; at 28 deg the 18 d bed settled at 0.22-0.27 m/s (data/README.md).
+#: up to 0.15 m/s at 10 s; at 28 deg the 18 d bed settled at 0.22-0.27 m/s (docs/studies/hstop.md).
 MAX_OBSERVATION_AFTER_LAUNCH = 12.0
 #: Final part of a launch over which a trial's launch_velocity is averaged [s].
 LAUNCH_SAMPLE = 0.1
@@ -82,11 +82,11 @@ LAUNCH = (30.0, 1.0)
 #: flow: after 2 s at 27 deg a bed of 18 d launched at 0.34 m/s was still slowing (0.21 -> 0.155 m/s
 #: over the last second, read as stopped) but levelling off, and one of 32 d at 26 deg slowed from
 #: 0.53 to 0.29 m/s in 2 s. Observed 6 s, the 18 d bed came to rest 5.5 s after its launch, after
-#: two seconds at 0.12-0.15 m/s; the 26 deg bed was still slowing at 0.15 m/s (data/README.md).
+#: two seconds at 0.12-0.15 m/s; the 26 deg bed was still slowing at 0.15 m/s (docs/studies/hstop.md).
 OBSERVATION_AFTER_LAUNCH = 6.0
 #: Base configuration of the trials: the letter's Fig. 1 (chute.angle_deg and chute.height are set per trial),
 #: in the paper campaign's 20 d cell with its solver (CAMPAIGN_SOLVER); 2 s of observation after the
-#: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, data/README.md). Its averaging
+#: tilt (a 10 d cell observed for 1 s gave a non-monotonic curve, docs/studies/hstop.md). Its averaging
 #: window only sets the frames a trial keeps; the verdict reads the series (VERDICT_WINDOW).
 HSTOP_BASE = {
     "particles": {"shape": "elongated", "elliptic_factor": 1.5, "density": 1000.0},

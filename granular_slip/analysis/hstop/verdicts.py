@@ -29,7 +29,7 @@ DECELERATION = VELOCITY_DRIFT
 #: Within one window a bed slowing from seconds of flow may read as steady for a fluctuation: the
 #: 27 deg 19.75 d bed launched at 0.43 m/s ran at 0.16 then 0.11 m/s over two 2 s windows (34 % lost)
 #: with a flat slope over the last. Between the two last windows of the launched beds of
-#: data/README.md flowing steadily (0.26-0.73 m/s) the loss is -5.8 to +6.1 % (the fluctuation of
+#: docs/studies/hstop.md flowing steadily (0.26-0.73 m/s) the loss is -5.8 to +6.1 % (the fluctuation of
 #: the 20 d cell), that of the beds slowing 28-34 %: 15 % lies between. Chosen on these trials.
 WINDOW_LOSS = 0.15
 #: Final part of a trial's velocity series the verdict judges [s]. Half a second judged a bed that
@@ -39,7 +39,7 @@ WINDOW_LOSS = 0.15
 VERDICT_WINDOW = 1.0
 #: The verdict's window after a launch [s]: a third of the observation. Over 1 s a bed flowing
 #: steadily at 0.49-0.51 m/s from 2 to 7 s (28 deg, 25 d) lost 5.7 % and read as stopped. Over 2 s the
-#: velocity losses of the eleven launched trials of data/README.md fall in two groups far on either
+#: velocity losses of the eleven launched trials of docs/studies/hstop.md fall in two groups far on either
 #: side of DECELERATION (-1.3 to 1.8 %, 10 to 260 %); over 1 s and 3 s beds land within 1-4 points of
 #: it (5.7 %, 7.8 %, 8.7 %). Chosen on those trials.
 VERDICT_WINDOW_AFTER_LAUNCH = 2.0
