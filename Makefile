@@ -5,7 +5,7 @@ INSTALLED := $(VENV)/.installed
 BUILT := $(VENV)/.built
 SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 
-.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop hstop-from-flow clean
+.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop hstop-from-flow continuum clean
 
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -49,6 +49,10 @@ campaign-quick: $(BUILT)
 campaign-replicas: $(BUILT)
 	$(VENV)/bin/granular-slip campaign quick-replicas --jobs 2
 	$(VENV)/bin/granular-slip replicas quick quick-replicas -o data/processed/quick/replicas.json
+
+# the mu(I) continuum's parameters and predicted flow rates (data/processed/<preset>/continuum.json, seconds)
+continuum: $(BUILT)
+	$(PY) -m granular_slip.continuum paper letter-vertex-gaps
 
 hstop: $(BUILT)
 	$(VENV)/bin/granular-slip hstop 28 30 27 26 29 32 27.5 31 34 33 --jobs 2

@@ -32,7 +32,7 @@ TABLE_MD = GENERATED / "table.md"
 #: The figure scripts, in the order of the letter.
 FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", "fig4_master_curve.py", "attribution.py",
                   "tradeoff.py",
-                  "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py", "base_case_flowing.py")
+                  "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py", "base_case_flowing.py", "continuum.py")
 
 
 def preset():
