@@ -1,4 +1,4 @@
-"""The command line: ``granular-slip run | summary | windows | slim | vtk | profiles | campaign | carry | fit | replicas | hstop``.
+"""The command line: ``granular-slip run | summary | windows | slim | vtk | profiles | campaign | carry | fit | replicas | hstop | predict``.
 
 ::
 
@@ -14,6 +14,7 @@
     granular-slip replicas PRESET [PRESET ...] [--data DIR] [-o REPLICAS.json]
     granular-slip hstop ANGLE [ANGLE ...] [--jobs N] [--data DIR] [--max-bisections N] [--low H] [--high H]
                         [--launch-angle DEG [--launch-duration S]]
+    granular-slip predict --angle DEG --height H --mu-pw M [--grain elongated|regular] [--preset NAME] [--data DIR] [--json]
 
 Exit codes: 0 on success; 1 when a run file is incomplete (status "running")
 and the command needs a complete one, or when the simulation fails; 2 on bad
@@ -33,13 +34,14 @@ from pathlib import Path
 from granular_slip import SimulationError, __version__
 from granular_slip.chute_run import ChuteRun, RunInterrupted, checkpoint_path, end_state_path
 from granular_slip.campaign import PRESETS
-from granular_slip.config import ConfigError, load_config
+from granular_slip.config import ConfigError, RunConfig, load_config
 from granular_slip.io.atomic import atomic_write
 from granular_slip.io.runfile import load_run
 from granular_slip.presets import SOLVER_PRESETS, with_solver_preset
 from granular_slip.io.vtk import export_vtk, render_png
 from granular_slip.profile_figure import write_profiles_figure
 from granular_slip.report import format_report, json_ready, run_report
+from granular_slip.sampling import band_floor
 
 PROG = "granular-slip"
 #: File name of the picture of the last frame written by ``vtk --png``.
@@ -47,6 +49,10 @@ LAST_FRAME_PNG = "last.png"
 #: The readings of ``fit --reading``, the default first: granular_slip.analysis.readings.READINGS, named
 #: here so that the parser does not import the analysis.
 FIT_READINGS = ("package", "letter")
+#: The grains of ``predict``: granular_slip.continuum.query.GRAINS, named here for the same reason.
+PREDICT_GRAINS = ("elongated", "regular")
+#: The preset whose continuum ``predict`` reads by default: the letter's conventions (data/README.md).
+PREDICT_PRESET = "letter-vertex-gaps"
 
 
 class CommandError(Exception):
@@ -349,6 +355,35 @@ def _hstop(args):
     print(f"h_stop written to {Path(args.data) / 'processed' / hstop_directory(launch)}")
 
 
+def _predict(args):
+    if not 0 < args.mu_pw < math.inf:
+        raise CommandError(f"--mu-pw = {args.mu_pw!r} is out of range: must be finite and > 0", 2)
+    floor = band_floor(RunConfig.from_dict(PRESETS[args.preset].base).run.slab_width)
+    if not floor <= args.height < math.inf:
+        raise CommandError(f"--height = {args.height!r} is out of range: must be finite and >= {floor:g} (the bed "
+                           "height H / d of a run, chute.height: granular_slip.sampling.band_floor of its slabs)", 2)
+    from granular_slip.continuum.predictions import continuum_path, read_continuum
+    from granular_slip.continuum.query import angle_range, chute_prediction, format_prediction, grain_group
+
+    path = continuum_path(args.data, args.preset)
+    if not path.exists():
+        raise CommandError(f"--preset {args.preset}: no {path}: make it with "
+                           f"'python -m granular_slip.continuum {args.preset}' (make continuum)", 2)
+    table = read_continuum(args.data, args.preset)
+    group = grain_group(table, args.preset, args.grain)
+    entry = table["in_sample"]["groups"][group]
+    low, high = angle_range(entry)
+    if not low < args.angle < high:
+        raise CommandError(f"--angle = {args.angle!r} is out of range: must lie in ({low:.4g}, {high:.4g}) degrees, "
+                           f"atan μ_s < θ < atan μ_2{' with φ(I) > 0' if entry['rheology']['phi_trend'] else ''} of "
+                           f"the {group} rheology of preset {args.preset}", 2)
+    result = chute_prediction(args.data, args.preset, args.grain, args.angle, args.height, args.mu_pw)
+    if args.json:
+        print(json.dumps(json_ready(result), allow_nan=False))
+    else:
+        print(format_prediction(result))
+
+
 def build_parser():
     """The argument parser of ``granular-slip``."""
     parser = _Parser(prog=PROG, description="2D contact dynamics of polygons on an inclined chute.")
@@ -477,6 +512,28 @@ def build_parser():
     hstop.add_argument("--launch-duration", type=float, metavar="S",
                        help="how long the launch lasts [s] (default: that of analysis.hstop.LAUNCH, 1 s)")
     hstop.set_defaults(handler=_hstop)
+
+    predict = commands.add_parser(
+        "predict", help="the steady flow rate and slip velocity of a chute under no-slip, Coulomb and slip-law bases",
+        description="The steady flow of a chute from the mu(I) continuum of a preset (granular_slip.continuum): "
+                    "flow rate [m²/s] and slip velocity [m/s] under a no-slip base, Coulomb sliding at mu_pw and "
+                    "the slip law (letter's and package's readings), with the parameters fitted to the preset's "
+                    "runs and the nearest measured run. d, g and rho_p are the preset's base case's.")
+    predict.add_argument("--angle", type=float, required=True, metavar="DEG",
+                         help="chute angle theta [deg], atan mu_s < theta < atan mu_2 of the grain's rheology")
+    predict.add_argument("--height", type=float, required=True, metavar="H",
+                         help="bed height H / d, as chute.height configures a run (>= 2 with slabs of 1 d)")
+    predict.add_argument("--mu-pw", type=float, required=True, metavar="M", help="particle-wall friction, > 0")
+    predict.add_argument("--grain", choices=PREDICT_GRAINS, default=PREDICT_GRAINS[0],
+                         help="the pentagons (default elongated: the preset's base elliptic factor, or its only one)")
+    predict.add_argument("--preset", choices=tuple(PRESETS), default=PREDICT_PRESET, metavar="PRESET",
+                         help=f"campaign whose committed data/processed/PRESET/continuum.json gives the parameters "
+                              f"(default {PREDICT_PRESET}: the letter's conventions, which the decision rule of "
+                              "data/README.md keeps and whose slip law predicts its runs' flow rates best; paper: the "
+                              "package's own)")
+    predict.add_argument("--data", default="data", metavar="DIR")
+    predict.add_argument("--json", action="store_true", help="print one JSON object")
+    predict.set_defaults(handler=_predict)
     return parser
 
 

@@ -5,6 +5,7 @@ chapters:
   - file: results
   - file: comparison
   - file: attribution
+  - file: continuum
   - file: lmgc90
   - file: runs
   - file: tradeoff

@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from pages import (comparison, comparison_conventions, comparison_quick, fig1_hstop, fig2_stress_ratios,
+from pages import (comparison, comparison_conventions, comparison_quick, continuum, fig1_hstop, fig2_stress_ratios,
                    fig3_profiles, fig4_master_curve, intro, method, runs, scaling, tradeoff, variations)
 from pages.shared import load_campaign
 
@@ -24,7 +24,7 @@ from granular_slip.io.atomic import atomic_write
 
 #: The page modules, in the order of the book.
 PAGES = (intro, method, fig1_hstop, fig2_stress_ratios, fig3_profiles, fig4_master_curve, variations, scaling,
-         comparison, comparison_quick, comparison_conventions, runs, tradeoff)
+         comparison, comparison_quick, comparison_conventions, continuum, runs, tradeoff)
 
 
 def variables(campaign):

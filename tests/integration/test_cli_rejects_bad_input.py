@@ -1,6 +1,9 @@
 """Bad input gives exit code 2, one line on stderr naming the key or file, no traceback, no output file."""
+import json
+import math
 import subprocess
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -8,6 +11,7 @@ import pytest
 from _chute_configs import write_config
 
 from granular_slip.cli import main
+from granular_slip.continuum import query
 
 
 def assert_rejected(capsys, argv, *fragments, exit_code=2):
@@ -116,3 +120,42 @@ def test_a_bad_launch_of_hstop_is_rejected_before_any_run(capsys, tmp_path, opti
     # (the observation is added to the launch, so the window always follows it)
     assert_rejected(capsys, ["hstop", "27", "--data", tmp_path, *options], *fragments)
     assert not (tmp_path / "runs").exists()
+
+
+#: The committed data/ that ``predict`` reads.
+DATA = Path(__file__).resolve().parents[2] / "data"
+
+
+def _angle_bounds(preset, group):
+    """atan mu_s and atan mu_2 of a group of a committed continuum.json [degrees], as predict prints them."""
+    path = DATA / "processed" / preset / "continuum.json"
+    rheology = json.loads(path.read_text())["in_sample"]["groups"][group]["rheology"]["rheology"]
+    return tuple(f"{math.degrees(math.atan(rheology[name])):.4g}" for name in ("mu_s", "mu_2"))
+
+
+@pytest.mark.parametrize(("options", "fragments"), [
+    (["--angle", "20"], ("--angle = 20.0 is out of range: must lie in ({}, {}) degrees".format(
+        *_angle_bounds("letter-vertex-gaps", "regular")), "atan μ_s < θ < atan μ_2 of the regular rheology")),
+    (["--angle", "60"], ("--angle = 60.0 is out of range",)),
+    (["--angle", "nan"], ("--angle = nan is out of range",)),
+    (["--mu-pw", "0"], ("--mu-pw = 0.0 is out of range: must be finite and > 0",)),
+    (["--mu-pw", "-0.8"], ("--mu-pw = -0.8 is out of range",)),
+    (["--mu-pw", "inf"], ("--mu-pw = inf is out of range",)),
+    (["--height", "1.5"], ("--height = 1.5 is out of range: must be finite and >= 2",)),
+    (["--height", "nan"], ("--height = nan is out of range",)),
+    (["--preset", "quick"], ("--preset quick: no ", "continuum.json", "python -m granular_slip.continuum quick")),
+    (["--preset", "nowhere"], ("argument --preset: invalid choice: 'nowhere'",)),
+    (["--grain", "round"], ("argument --grain: invalid choice: 'round'",)),
+])
+def test_predict_refuses_a_bad_chute_before_any_work(capsys, monkeypatch, options, fragments):
+    def no_work(*args):
+        raise AssertionError("predict computed a flow for a bad chute")
+
+    monkeypatch.setattr(query, "chute_prediction", no_work)
+    given = dict(zip(options[::2], options[1::2]))
+    chute = {"--angle": "29", "--height": "30", "--mu-pw": "0.8", "--grain": "regular", "--data": DATA, **given}
+    assert_rejected(capsys, ["predict", *[item for pair in chute.items() for item in pair]], *fragments)
+
+
+def test_predict_needs_every_parameter_of_the_chute(capsys):
+    assert_rejected(capsys, ["predict", "--angle", "29", "--height", "30"], "required: --mu-pw")

@@ -68,7 +68,8 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         if page.name not in ("genindex.html", "search.html") and not page.relative_to(html).parts[0].startswith("_"):
             found = UNRENDERED_TEX.search(_prose(page))
             assert found is None, f"{page.name}: unrendered TeX {found.group(0)!r} in {_prose(page)[max(0, found.start() - 60):found.end() + 60]!r}"
-    pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison", "runs")}
+    pages = {name: _text(html / f"{name}.html") for name in ("intro", "method", "results", "comparison", "runs",
+                                                              "continuum")}
     for shape in ("elongated", "regular"):
         entry = table.get(shape)
         fitted = entry is not None and entry["A"] is not None
@@ -221,3 +222,53 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
         for label, entry in record["groups"].items():
             g = group([r["mean_velocity"] for r in entry["realisations"]])
             assert label in lmgc90 and f"{number(g.mean)} ± " in lmgc90 and f"({g.n})" in lmgc90
+    _assert_continuum_page(pages["continuum"], variables, html)
+
+
+def _assert_continuum_page(page, variables, html):
+    """The page 'The slip law as a boundary condition' shows every continuum.json's parameters, errors and
+    excess over Coulomb's, and the output of its ``granular-slip predict`` example as the command prints it."""
+    import contextlib
+    import io
+
+    from bs4 import BeautifulSoup
+    from formatting import interval, number, percent
+    from pages.shared import small_percent
+    from granular_slip.campaign import PRESETS, base_columns
+    from granular_slip.cli import PREDICT_PRESET, main
+
+    found = {preset: json.loads(path.read_text()) for preset in PRESETS
+             if (path := ROOT / "data" / "processed" / preset / "continuum.json").exists()}
+    assert found and "continuum" in (ROOT / "paper" / "_toc.yml").read_text()
+    parameters = (ROOT / "paper" / "_generated" / "continuum_parameters.md").read_text()
+    errors = (ROOT / "paper" / "_generated" / "continuum_errors.md").read_text()
+    for preset, table in found.items():
+        for group in table["in_sample"]["groups"].values():
+            fit = group["rheology"]
+            grain = "regular" if group["shape"] == "regular" else f"ef {number(group['elliptic_factor'])}"
+            I_0 = f"{number(fit['rheology']['I_0'])} {interval(fit['intervals']['I_0'])}"
+            assert f"| {preset} | {grain} | {fit['n_runs']} ({fit['n_angles']}) | " in parameters
+            assert f"| {I_0} | {number(fit['rheology']['phi_max'], 4)} " in parameters and I_0 in page
+            for law in group["slip_laws"].values():
+                if law["A"] is not None:
+                    fitted = f"{number(law['A'])} {interval(law['A_ci'])} | {number(law['B'])} {interval(law['B_ci'])}"
+                    assert fitted in parameters
+        summary = table["in_sample"]["summary"]["all"]  # the cells' spaces are no-break spaces
+        no_slip, slip_law = (f"{small_percent(summary[case]['mean_abs'])} (".replace(" ", "\u00a0")
+                             for case in ("no-slip", "slip-law"))
+        assert f"| {preset}, in sample | all ({summary['no-slip']['n_runs']}) | {no_slip}" in errors
+        assert slip_law in errors
+        assert percent(summary["excess_over_coulomb_max"]) in variables["continuum_claim"]
+        assert percent(summary["excess_over_own_no_slip_max"]) in variables["continuum_claim"]
+    for name in ("continuum_claim", "continuum_held_out", "continuum_coulomb"):  # as the page shows their markup
+        assert " ".join(BeautifulSoup(variables[name], "html.parser").get_text(" ").split()) in page
+    base = base_columns(PREDICT_PRESET)
+    argv = ["predict", "--angle", number(base["angle_deg"]), "--height", number(base["height"]), "--mu-pw",
+            number(base["mu_pw"]), "--grain", base["shape"]]
+    printed = io.StringIO()
+    with contextlib.chdir(ROOT), contextlib.redirect_stdout(printed):
+        assert main(argv) == 0
+    shown = (ROOT / "paper" / "_generated" / "continuum_predict.md").read_text()
+    assert f"$ granular-slip {' '.join(argv)}\n{printed.getvalue()}" in shown
+    assert " ".join(printed.getvalue().split()) in page
+    assert (html / "_images" / "continuum.png").exists()
