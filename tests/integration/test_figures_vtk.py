@@ -27,6 +27,7 @@ sys.path.pop(0)
 from granular_slip.analysis.fit import partition_runs, wall_ratio  # noqa: E402
 from granular_slip.analysis.hstop import read_hstop  # noqa: E402
 from granular_slip.campaign import read_rows  # noqa: E402
+from granular_slip.geometry import elliptic_polygon  # noqa: E402
 from granular_slip.io.snapshot import read_snapshot  # noqa: E402
 
 HSTOP_DIRECTORIES = (paths.HSTOP, paths.HSTOP_FROM_FLOW)
@@ -57,13 +58,16 @@ def test_shapes_are_the_campaign_grains_at_their_diameters(tmp_path):
     assert {1.0, 1.25, 1.5, 2.0} <= set(factors)
     assert cell_values(mesh, "shape")[factors == 1.0].tolist() == [vtk_out.SHAPES["regular"]]
     same(cell_values(mesh, "shape_id"), np.arange(len(shapes)))
-    for cell, diameter, factor in zip(polygons, cell_values(mesh, "diameter"), factors):
+    axes = {code: name for name, code in vtk_out.VERTEX_AXES.items()}
+    for cell, diameter, factor, axis in zip(polygons, cell_values(mesh, "diameter"), factors,
+                                            cell_values(mesh, "vertex_axis")):
         x, y = mesh.points[cell, 0], mesh.points[cell, 1]
         area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
         assert area > 0  # counter-clockwise
         assert math.isclose(math.sqrt(4 * area / math.pi), diameter, rel_tol=1e-12)
-        extent = np.ptp(x) / np.ptp(y)
-        assert extent == pytest.approx(1.0, abs=0.1) if factor == 1.0 else extent > 1.1
+        # the polygon of the factor and the vertex placement: its aspect, in the body frame
+        reference = elliptic_polygon(len(cell), factor, diameter, vertex_axis=axes[axis])
+        assert np.ptp(x) / np.ptp(y) == pytest.approx(np.ptp(reference[:, 0]) / np.ptp(reference[:, 1]), rel=1e-9)
 
 
 def test_hstop_points_and_trials_are_those_of_the_csv_files(tmp_path):
