@@ -273,12 +273,12 @@ PRESETS["letter-vertex-gaps"] = Preset(
 #: the major axis (LMGC90's rigidOvoidPolygon), under the conventions of ``letter-vertex-gaps``: the
 #: coarse pass of the elongated grain's decision rule (data/processed/elliptic-factor-band/).
 PRESETS["elliptic-factor-band"] = Preset(
-    description="elongated pentagons of elliptic factors 1.05, 1.1 and 1.15 (vertex 0 on the major axis) "
+    description="elongated pentagons of elliptic factors 1.05 to 1.25 (vertex 0 on the major axis) "
                 "under the conventions of letter-vertex-gaps, four mu_pw",
     base=_merge(PRESETS["letter-vertex-gaps"].base,
                 {"particles": {"shape": "elongated", "elliptic_factor": 1.1, "vertex_axis": "major"}}),
     variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
-                     for f in (1.05, 1.1, 1.15) for m in CONVENTION_MU_PW),
+                     for f in (1.05, 1.1, 1.15, 1.2, 1.25) for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
 
