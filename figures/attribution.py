@@ -51,7 +51,7 @@ def main():
         print(f"{ATTRIBUTION / 'analysis.csv'} is missing: run granular-slip attribution first", file=sys.stderr)
         return 1
     chosen = json.loads((ATTRIBUTION / "decision.json").read_text())["chosen"]
-    figure = common.new_figure(width=6.9, height=3.2)
+    figure = common.new_figure(width=6.9, height=5.4)
     panels = figure.subplots(1, 2)
     for axes, shape in zip(panels, ("regular", "elongated")):
         rows = [row for row in analysis if row["shape"] == shape]
@@ -87,7 +87,12 @@ def main():
         axes.set_xlabel("A")
         axes.set_ylabel("B")
         axes.set_title(f"{shape} pentagons", fontsize=8)
-        axes.legend(fontsize=4.5, loc="best")
+    # one legend for both panels, above them: the points fill the panels
+    entries = {}
+    for axes in panels:
+        for handle, label in zip(*axes.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
+    figure.legend(entries.values(), entries.keys(), loc="outside upper center", ncol=2, fontsize=4.2, frameon=False)
     common.footer(figure, "Grey: every reading of γ̇ and v_slip (granular_slip.analysis.conventions) of the paper "
                           "campaign's fitted runs. Squares: simulation settings (open: package reading, filled: "
                           "chosen reading); crosses: the paper runs of the same μ_pw under the same two readings. "
