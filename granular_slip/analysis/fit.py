@@ -453,7 +453,8 @@ def chi_square_bound(degrees_of_freedom, *, batches=SLIP_BATCHES, quantile=CHI2_
     return float(np.quantile(terms.mean(axis=1), quantile))
 
 
-def _entry(rows, shape, elliptic_factor, n_bootstrap, seed):
+def group_fit(rows, shape, elliptic_factor, n_bootstrap=2000, seed=0):
+    """The `fit_table` entry of one (shape, elliptic factor) group of ``rows`` (see there)."""
     fitted, excluded = partition_runs(rows, shape=shape, elliptic_factor=elliptic_factor)
     entry = {"shape": shape, "elliptic_factor": elliptic_factor, "n_points": len(fitted),
              "n_excluded": len(excluded), "A": None, "B": None, "A_ci": None, "B_ci": None, "method": None,
@@ -525,5 +526,5 @@ def fit_table(data_dir, preset, *, n_bootstrap=2000, seed=0):
     rows = campaign_rows(data_dir, preset)
     groups = fit_groups(rows, preset)
     # one fit per (shape, factor): "elongated" is also an "elongated_ef..." group
-    entries = {group: _entry(rows, *group, n_bootstrap, seed) for group in dict.fromkeys(groups.values())}
+    entries = {group: group_fit(rows, *group, n_bootstrap, seed) for group in dict.fromkeys(groups.values())}
     return {name: dict(entries[group]) for name, group in groups.items()}

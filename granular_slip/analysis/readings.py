@@ -17,7 +17,7 @@ from pathlib import Path
 
 from granular_slip.analysis.attribution import DECISION, decided_convention, load_profiles
 from granular_slip.analysis.conventions import PACKAGE_CONVENTION, fit_convention
-from granular_slip.analysis.fit import campaign_rows, fit_groups, fit_table, partition_runs
+from granular_slip.analysis.fit import campaign_rows, fit_groups, fit_table, group_fit, partition_runs
 
 #: The readings, the package's first (the default).
 READINGS = ("package", "letter")
@@ -54,6 +54,15 @@ def _letter_entry(rows, shape, elliptic_factor, convention, profiles_dir, n_boot
             "A": fit.A if found else None, "B": fit.B if found else None,
             "A_ci": list(fit.A_ci) if found else None, "B_ci": list(fit.B_ci) if found else None,
             "method": fit.method, "reduced_chi2": None, "reduced_chi2_bound": None}
+
+
+def group_entry(rows, shape, elliptic_factor, reading, data_dir, processed, *, n_bootstrap=2000, seed=0):
+    """The entry of one (shape, elliptic factor) group of ``rows`` under ``reading``, with the keys
+    of :func:`granular_slip.analysis.fit.fit_table`'s; ``processed`` holds the runs' profiles."""
+    convention = reading_convention(data_dir, reading)
+    if reading == "package":
+        return group_fit(rows, shape, elliptic_factor, n_bootstrap, seed)
+    return _letter_entry(rows, shape, elliptic_factor, convention, processed, n_bootstrap, seed)
 
 
 def reading_table(data_dir, preset, reading="package", *, n_bootstrap=2000, seed=0):

@@ -96,6 +96,7 @@ class ContactDetector:
         check_choice("wall_contact_points", wall_contact_points, WALL_POINTS)
         self.face_gap = face_gap
         self.wall_contact_points = wall_contact_points
+        self._two_lowest = wall_contact_points == "two-lowest"
         self.local_vertices = np.ascontiguousarray(local_vertices, dtype=np.float64)
         self.offsets = np.ascontiguousarray(offsets, dtype=np.int64)
         if np.max(np.diff(self.offsets)) > MAX_VERTICES:
@@ -216,7 +217,7 @@ class ContactDetector:
         if self.wall_points.shape[0]:
             count = _narrow.wall_contacts(
                 self.world_vertices, self.offsets, positions, self.radii,
-                self.wall_points, self.wall_normals, wall_alerts, self.wall_contact_points == "two-lowest",
+                self.wall_points, self.wall_normals, wall_alerts, self._two_lowest,
                 count, *buffers)
         return Contacts(*(b[:count] for b in buffers))
 

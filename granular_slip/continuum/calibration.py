@@ -29,12 +29,10 @@ from scipy.optimize import curve_fit
 from scipy.stats import linregress
 from scipy.stats import t as student_t
 
-from granular_slip.analysis.attribution import load_profiles
-from granular_slip.analysis.conventions import fit_convention
-from granular_slip.analysis.fit import CONFIDENCE, TRAJECTORY_COLUMNS, fit_runs, partition_runs, select_rows
+from granular_slip.analysis.fit import CONFIDENCE, TRAJECTORY_COLUMNS
 from granular_slip.analysis.hstop import LAUNCH, hstop_directory, read_hstop
 from granular_slip.analysis.hstop.law import fit_brackets
-from granular_slip.analysis.readings import reading_convention
+from granular_slip.analysis.readings import group_entry
 from granular_slip.analysis.scaling import diameter
 from granular_slip.analysis.shear import free_surface
 from granular_slip.continuum.model import Rheology
@@ -212,14 +210,8 @@ def fit_slip(rows, shape, elliptic_factor, reading, data_dir, processed, *, n_bo
     dict
         ``A``, ``B``, ``A_ci``, ``B_ci`` (None without a fit: fewer than 3 points), ``n_points``, ``reading``.
     """
-    convention = reading_convention(data_dir, reading)
-    fitted = partition_runs(select_rows(rows, shape=shape, elliptic_factor=elliptic_factor))[0]
-    entry = {"A": None, "B": None, "A_ci": None, "B_ci": None, "n_points": len(fitted), "reading": reading}
-    if reading == "package":
-        if len(fitted) >= 3:
-            fit = fit_runs(fitted, n_bootstrap=n_bootstrap, seed=seed)
-            entry.update(A=fit.A, B=fit.B, A_ci=[float(v) for v in fit.A_ci], B_ci=[float(v) for v in fit.B_ci])
-        return entry
+    entry = group_entry(rows, shape, elliptic_factor, reading, data_dir, processed, n_bootstrap=n_bootstrap, seed=seed)
+    return {**{key: entry[key] for key in ("A", "B", "A_ci", "B_ci", "n_points")}, "reading": reading}
     fit = fit_convention(fitted, load_profiles(processed, fitted), convention, n_bootstrap=n_bootstrap, seed=seed)
     entry["n_points"] = fit.n_points
     if math.isfinite(fit.A):
