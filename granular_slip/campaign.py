@@ -269,16 +269,38 @@ PRESETS["letter-vertex-gaps"] = Preset(
 )
 
 
+#: The elliptic factor the decision rule of data/processed/elliptic-factor-band/ chooses for the
+#: letter's elongated grain (vertex 0 on the major axis).
+CHOSEN_ELLIPTIC_FACTOR = 1.15
+#: The mu_pw the chosen factor's full series adds to CONVENTION_MU_PW (seven of the letter's list).
+FULL_SERIES_MU_PW = (0.65, 0.8, 1.0)
+
 #: The band of elliptic factors between the regular pentagon and the factor 1.25, with vertex 0 on
 #: the major axis (LMGC90's rigidOvoidPolygon), under the conventions of ``letter-vertex-gaps``: the
-#: coarse pass of the elongated grain's decision rule (data/processed/elliptic-factor-band/).
+#: coarse pass of the elongated grain's decision rule (data/processed/elliptic-factor-band/) and the
+#: full series of the factor it chooses.
 PRESETS["elliptic-factor-band"] = Preset(
     description="elongated pentagons of elliptic factors 1.05 to 1.25 (vertex 0 on the major axis) "
-                "under the conventions of letter-vertex-gaps, four mu_pw",
+                "under the conventions of letter-vertex-gaps, four mu_pw, seven at the chosen factor",
     base=_merge(PRESETS["letter-vertex-gaps"].base,
                 {"particles": {"shape": "elongated", "elliptic_factor": 1.1, "vertex_axis": "major"}}),
     variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
-                     for f in (1.05, 1.1, 1.15, 1.2, 1.25) for m in CONVENTION_MU_PW),
+                     for f in (1.05, 1.1, 1.15, 1.2, 1.25) for m in CONVENTION_MU_PW)
+    + tuple({"particles": {"elliptic_factor": CHOSEN_ELLIPTIC_FACTOR}, "base": {"friction": m}}
+            for m in FULL_SERIES_MU_PW),
+    max_extensions=1,
+)
+#: The chosen elongated grain and the regular pentagons at dt sqrt(g/d) = 0.01, otherwise under the
+#: conventions of ``letter-vertex-gaps``: the check that the grain's law does not rest on the
+#: letter-era step alone.
+PRESETS["elliptic-factor-band-dt0.01"] = Preset(
+    description="the chosen elongated grain and the regular pentagons under letter-vertex-gaps at "
+                "dt sqrt(g/d) = 0.01, four mu_pw",
+    base=_merge(PRESETS["elliptic-factor-band"].base, {"solver": {"dt_scaled": 0.01}}),
+    variations=tuple({"particles": particles, "base": {"friction": m}}
+                     for particles in ({"shape": "elongated", "elliptic_factor": CHOSEN_ELLIPTIC_FACTOR},
+                                       {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None})
+                     for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
 
@@ -457,7 +479,7 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
     """Worker: run one configuration to completion, lengthened one averaging window at a time
     while it flows unsteadily (up to ``max_extensions`` windows); returns its summary without
     the live Profiles object (recomputed arrays instead), ``{"_failure": message}``
-    when the simulation failed, or None when another campaign process is running
+    when the run raised (the simulation or anything else), or None when another campaign process is running
     it or has finished it."""
     config = RunConfig.from_toml(config_toml)
     chain = [lengthened(config, k * config.run.averaging_window) for k in range(max_extensions + 1)]
@@ -474,6 +496,8 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
                 summary = run_chute(chain[k], run_path, resume=True, progress=False)
         except SimulationError as exc:
             return {"_failure": str(exc)}
+        except Exception as exc:  # one run's error fails that run, not the campaign
+            return {"_failure": f"{type(exc).__name__}: {exc}"}
     profiles = summary.pop("_profiles")
     summary["_profile_arrays"] = {**{key: np.asarray(getattr(profiles, key)) for key in PROFILE_UNITS},
                                   **summary.pop("_profile_sem")}

@@ -170,6 +170,10 @@ class Simulation:
                                         compiled.wall_points, compiled.wall_normals,
                                         compiled.periodic_length, face_gap, wall_contact_points)
         self.flow_layer = 2.0 * float(np.max(self.detector.radii))
+        reach = self.detector.cell_size(None, None, self.alert_distance, 0.0)
+        if compiled.periodic_length is not None and self.n_bodies > 1 and compiled.periodic_length < reach:
+            raise ValueError(f"periodic_length = {compiled.periodic_length:.6g} m must be >= {reach:.6g} m "
+                             "(two largest bounding radii plus the alert distance): a grain would meet its own image")
         self.solver = GaussSeidel(self.settings, compiled.gravity)
         n = self.n_bodies
         # the extra last row is the static body every wall contact refers to
@@ -276,8 +280,11 @@ class Simulation:
         horizon = ALERT_HORIZON_STEPS * self.dt
         alert = max(self.alert_distance, horizon * float(np.max(motion.speeds)))
         positions, angles, gap_theta = self._contact_configuration(begin[:n])
-        contacts = self.detector.detect(positions, angles, alert, velocities=begin[:n], horizon=horizon,
-                                        motion=motion)
+        try:
+            contacts = self.detector.detect(positions, angles, alert, velocities=begin[:n], horizon=horizon,
+                                            motion=motion)
+        except FloatingPointError as exc:
+            self._stop(RunawayVelocity, "runaway velocity", self.step_count + 1, f": {exc}")
         toc = time.perf_counter()
         contacts, segments = self.solver.in_sweep_order(contacts, positions, self.scene.periodic_length)
         materials0 = self._side_materials[contacts.bodies[:, 0]]

@@ -30,7 +30,7 @@ def cell_pairs(
     cdef Py_ssize_t n = positions.shape[0]
     cdef Py_ssize_t capacity = pairs.shape[0]
     cdef Py_ssize_t i, j, b, c, k, kk, count = 0
-    cdef int64_t nx, ny, cx, cy, ox, oy, gx, gy, dx, dy
+    cdef int64_t nx, ny, cx, cy, ox, oy, gx, gy, dx, dy, m, n_images, n_stencil
     cdef float64_t xmin, ymin, xmax, ymax, width_x, shift, ddx, ddy, reach, alert, dvx, dvy
     cdef bint periodic = periodic_length > 0
     # the contract on cell_size, with room for its rounding
@@ -52,7 +52,7 @@ def cell_pairs(
             ymin = min(ymin, positions[i, 1])
             ymax = max(ymax, positions[i, 1])
         if periodic:
-            nx = <int64_t> floor(periodic_length / cell_size)
+            nx = _periodic_columns(periodic_length, cell_size)
             width_x = periodic_length / nx
             xmin = 0.0
         else:
@@ -81,55 +81,65 @@ def cell_pairs(
         for c in range(nx * ny, 0, -1):
             cell_start[c] = cell_start[c - 1]
         cell_start[0] = 0
-        # half stencil: each neighbouring pair of cells is visited once
+        # half stencil: each neighbouring pair of cells is visited once; a period narrower
+        # than three cells is one column, whose cells meet their row and the row above
+        # through the images j - L, j and j + L (every image within a cell, as cell <= L)
+        n_images = 1
+        n_stencil = 5
+        if periodic and nx == 1:
+            n_images = 3
+            n_stencil = 2
+            stencil_x[:2] = [0, 0]
+            stencil_y[:2] = [0, 1]
         for c in range(nx * ny):
             cx = c % nx
             cy = c // nx
-            for k in range(5):
-                gx = cx + stencil_x[k]
-                gy = cy + stencil_y[k]
-                shift = 0.0
-                if gy >= ny:
-                    continue
-                if gx < 0 or gx >= nx:
-                    if not periodic:
+            for k in range(n_stencil):
+                for m in range(n_images):
+                    gx = cx + stencil_x[k]
+                    gy = cy + stencil_y[k]
+                    shift = (m - 1) * periodic_length if n_images == 3 else 0.0
+                    if gy >= ny:
                         continue
-                    if gx < 0:
-                        gx += nx
-                        shift = -periodic_length
-                    else:
-                        gx -= nx
-                        shift = periodic_length
-                for kk in range(cell_start[c], cell_start[c + 1]):
-                    i = sorted_bodies[kk]
-                    for b in range(cell_start[gy * nx + gx], cell_start[gy * nx + gx + 1]):
-                        j = sorted_bodies[b]
-                        if k == 0 and j <= i:
+                    if gx < 0 or gx >= nx:
+                        if not periodic:
                             continue
-                        ddx = positions[j, 0] + shift - positions[i, 0]
-                        ddy = positions[j, 1] - positions[i, 1]
-                        # no kept pair is farther apart than a cell: skip the closing speed
-                        if ddx * ddx + ddy * ddy > beyond:
-                            continue
-                        dvx = velocities[j, 0] - velocities[i, 0]
-                        dvy = velocities[j, 1] - velocities[i, 1]
-                        alert = max(margin, horizon * (sqrt(dvx * dvx + dvy * dvy)
-                                                       + fabs(velocities[i, 2]) * radii[i]
-                                                       + fabs(velocities[j, 2]) * radii[j]))
-                        reach = radii[i] + radii[j] + alert
-                        if ddx * ddx + ddy * ddy > reach * reach:
-                            continue
-                        if count < capacity:
-                            if i < j:
-                                pairs[count, 0] = i
-                                pairs[count, 1] = j
-                                shifts[count] = shift
-                            else:
-                                pairs[count, 0] = j
-                                pairs[count, 1] = i
-                                shifts[count] = -shift
-                            alerts[count] = alert
-                        count += 1
+                        if gx < 0:
+                            gx += nx
+                            shift = -periodic_length
+                        else:
+                            gx -= nx
+                            shift = periodic_length
+                    for kk in range(cell_start[c], cell_start[c + 1]):
+                        i = sorted_bodies[kk]
+                        for b in range(cell_start[gy * nx + gx], cell_start[gy * nx + gx + 1]):
+                            j = sorted_bodies[b]
+                            if k == 0 and j <= i:
+                                continue
+                            ddx = positions[j, 0] + shift - positions[i, 0]
+                            ddy = positions[j, 1] - positions[i, 1]
+                            # no kept pair is farther apart than a cell: skip the closing speed
+                            if ddx * ddx + ddy * ddy > beyond:
+                                continue
+                            dvx = velocities[j, 0] - velocities[i, 0]
+                            dvy = velocities[j, 1] - velocities[i, 1]
+                            alert = max(margin, horizon * (sqrt(dvx * dvx + dvy * dvy)
+                                                           + fabs(velocities[i, 2]) * radii[i]
+                                                           + fabs(velocities[j, 2]) * radii[j]))
+                            reach = radii[i] + radii[j] + alert
+                            if ddx * ddx + ddy * ddy > reach * reach:
+                                continue
+                            if count < capacity:
+                                if i < j:
+                                    pairs[count, 0] = i
+                                    pairs[count, 1] = j
+                                    shifts[count] = shift
+                                else:
+                                    pairs[count, 0] = j
+                                    pairs[count, 1] = i
+                                    shifts[count] = -shift
+                                alerts[count] = alert
+                            count += 1
     return count
 
 
@@ -147,8 +157,14 @@ def grid_cells(const float64_t[:, ::1] positions, float64_t cell_size, float64_t
         ymin = min(ymin, positions[i, 1])
         ymax = max(ymax, positions[i, 1])
     if periodic_length > 0:
-        nx = <int64_t> floor(periodic_length / cell_size)
+        nx = _periodic_columns(periodic_length, cell_size)
     else:
         nx = <int64_t> floor((xmax - xmin) / cell_size) + 1
     ny = <int64_t> floor((ymax - ymin) / cell_size) + 1
     return nx * ny
+
+
+cdef inline int64_t _periodic_columns(float64_t periodic_length, float64_t cell_size) noexcept nogil:
+    """Columns of cells across the period: floor(L / cell), or one when fewer than three fit."""
+    cdef int64_t nx = <int64_t> floor(periodic_length / cell_size)
+    return nx if nx >= 3 else 1

@@ -226,10 +226,10 @@ class ContactDetector:
             return 0
         cell = self.cell_size(positions, velocities, alert, horizon, motion)
         period = self.periodic_length or 0.0
-        if period and period < 3 * cell:
-            raise ValueError(
-                f"periodic_length = {period:.6g} m must be >= 3 broad-phase cells "
-                f"(3 x {cell:.6g} m: two largest bounding diameters plus the alert distance)")
+        if period and period < cell:
+            raise FloatingPointError(
+                f"the relative motion widens the broad-phase cell to {cell:.6g} m, past the periodic length "
+                f"{period:.6g} m: a grain could meet more than one image of another")
         n_cells = _broad.grid_cells(positions, cell, period)
         if n_cells > 64 * self.n_bodies + 1024:
             raise FloatingPointError(

@@ -9,7 +9,7 @@ import pytest
 from _chute_configs import SMALL
 from _interrupt import die_when
 
-from granular_slip import campaign
+from granular_slip import SimulationError, campaign
 from granular_slip.analysis import steady
 from granular_slip.analysis.steady import is_steady
 from granular_slip.campaign import PRESETS, Preset, read_rows, run_campaign
@@ -67,15 +67,18 @@ def test_a_run_another_process_holds_is_skipped(tiny_preset, tmp_path):
     assert len(read_rows(tmp_path / "processed" / tiny_preset / "runs.csv")) == 2
 
 
-def test_a_failed_run_is_recorded_and_skipped_and_the_others_go_on(tiny_preset, tmp_path, monkeypatch):
-    from granular_slip import SimulationError
-
+@pytest.mark.parametrize("error, reason", [
+    (SimulationError("step 12: runaway velocity of bodies [3]"), "step 12: runaway velocity of bodies [3]"),
+    # any other error of one run (here one raised while lengthening it) fails that run alone
+    (ValueError("chute.height = 0.2 is out of range"), "ValueError: chute.height = 0.2 is out of range"),
+])
+def test_a_failed_run_is_recorded_and_skipped_and_the_others_go_on(tiny_preset, tmp_path, monkeypatch, error, reason):
     failing = sorted(campaign.preset_configs(tiny_preset))[0]
     real = campaign.run_chute
 
     def run_chute(config, path, **kwargs):
         if path.endswith(f"{failing}.h5"):
-            raise SimulationError("step 12: runaway velocity of bodies [3]")
+            raise error
         return real(config, path, **kwargs)
 
     monkeypatch.setattr(campaign, "run_chute", run_chute)
@@ -83,7 +86,7 @@ def test_a_failed_run_is_recorded_and_skipped_and_the_others_go_on(tiny_preset, 
     out = tmp_path / "processed" / tiny_preset
     assert failing not in done and len(done) == 1
     failures = read_rows(out / "failures.csv")
-    assert [(row["name"], row["reason"]) for row in failures] == [(failing, "step 12: runaway velocity of bodies [3]")]
+    assert [(row["name"], row["reason"]) for row in failures] == [(failing, reason)]
     assert failures[0]["run_id"] == campaign.preset_configs(tiny_preset)[failing].run_id()
     assert [row["name"] for row in read_rows(out / "runs.csv")] == done
     assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == []

@@ -426,6 +426,53 @@ def test_cell_pairs_equal_brute_force(period, seed):
         assert found == expected
 
 
+def brute_force_images(positions, radii, margin, period, velocities, horizon):
+    """Every pair (i < j) and image of j (x shift -L, 0 or L) within r_i + r_j + max(margin, horizon w_ij)."""
+    found = set()
+    for shift in (-period, 0.0, period):
+        shifted = positions + [shift, 0.0]
+        for i in range(positions.shape[0]):
+            for j in range(i + 1, positions.shape[0]):
+                closing = (np.hypot(*(velocities[j, :2] - velocities[i, :2]))
+                           + abs(velocities[i, 2]) * radii[i] + abs(velocities[j, 2]) * radii[j])
+                reach = radii[i] + radii[j] + max(margin, horizon * closing)
+                if np.sum((shifted[j] - positions[i]) ** 2) <= reach**2:
+                    found.add((i, j, float(shift)))
+    return found
+
+
+@pytest.mark.parametrize("cells_across", [2.5, 1.5, 1.0])
+def test_cell_pairs_in_a_period_narrower_than_three_cells_find_every_image(cells_across):
+    # a fast, spinning bed in a period of 5 d, its velocities scaled so that the widest
+    # alert fills 0.95 of a cell: fewer than three cells fit across the period and the grid
+    # becomes one column that visits the images j - L, j and j + L; at one cell across,
+    # fast pairs reach past half the period and meet two images of the other grain
+    rng = np.random.default_rng(7)
+    n, period, horizon = 60, 5 * D, 2e-4
+    radii = rng.uniform(0.45, 0.55, n) * D
+    positions = np.ascontiguousarray(np.column_stack((rng.uniform(0, period, n), rng.uniform(0, 8 * D, n))))
+    velocities = np.column_stack((rng.normal(0, 1.0, n), rng.normal(0, 1.0, n), rng.normal(0, 300.0, n)))
+    closing = (np.hypot(*(velocities[None, :, :2] - velocities[:, None, :2]).transpose(2, 0, 1))
+               + (np.abs(velocities[:, 2]) * radii)[:, None] + (np.abs(velocities[:, 2]) * radii)[None, :])
+    cell = period / cells_across
+    velocities *= (0.95 * cell - 2 * radii.max()) / (horizon * closing.max())
+    expected = brute_force_images(positions, radii, ALERT, period, velocities, horizon)
+    pairs_of = [(i, j) for i, j, _ in expected]
+    if cells_across == 1.0:
+        assert len(pairs_of) > len(set(pairs_of)), "no pair meets two images: the scene does not test them"
+    count, pairs, shifts = broad_phase(positions, radii, cell, ALERT, period, capacity=40 * n, velocities=velocities,
+                                       horizon=horizon)
+    found = {(int(a), int(b), float(s)) for (a, b), s in zip(pairs, shifts)}
+    assert count == len(found) and found == expected
+
+
+def test_a_cell_wider_than_the_period_is_refused():
+    detector = make_detector([square(D), square(D)], periodic_length=5 * D)
+    positions = np.ascontiguousarray([[D, 0.0], [3 * D, 0.0]])
+    with pytest.raises(FloatingPointError, match="past the periodic length"):
+        detector.detect(positions, np.zeros(2), 6 * D)
+
+
 @pytest.mark.parametrize("seed", [5, 6])
 def test_pair_alerts_follow_relative_velocity_in_a_sheared_bed(seed):
     # a bed sheared at 2000 1/s over 12 d, moving at 8 m/s as a whole, with
