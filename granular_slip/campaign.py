@@ -272,7 +272,7 @@ PRESETS["letter-vertex-gaps"] = Preset(
 #: The elliptic factor the decision rule of data/processed/elliptic-factor-band/ chooses for the
 #: letter's elongated grain (vertex 0 on the major axis).
 CHOSEN_ELLIPTIC_FACTOR = 1.15
-#: The mu_pw the chosen factor's full series adds to CONVENTION_MU_PW (seven of the letter's list).
+#: The mu_pw a full series adds to CONVENTION_MU_PW (seven of the letter's list).
 FULL_SERIES_MU_PW = (0.65, 0.8, 1.0)
 
 #: The band of elliptic factors between the regular pentagon and the factor 1.25, with vertex 0 on
@@ -281,13 +281,14 @@ FULL_SERIES_MU_PW = (0.65, 0.8, 1.0)
 #: full series of the factor it chooses.
 PRESETS["elliptic-factor-band"] = Preset(
     description="elongated pentagons of elliptic factors 1.05 to 1.25 (vertex 0 on the major axis) "
-                "under the conventions of letter-vertex-gaps, four mu_pw, seven at the chosen factor",
+                "under the conventions of letter-vertex-gaps, four mu_pw, seven at 1.15 and 1.175",
     base=_merge(PRESETS["letter-vertex-gaps"].base,
                 {"particles": {"shape": "elongated", "elliptic_factor": 1.1, "vertex_axis": "major"}}),
     variations=tuple({"particles": {"elliptic_factor": f}, "base": {"friction": m}}
                      for f in (1.05, 1.1, 1.15, 1.2, 1.25) for m in CONVENTION_MU_PW)
-    + tuple({"particles": {"elliptic_factor": CHOSEN_ELLIPTIC_FACTOR}, "base": {"friction": m}}
-            for m in FULL_SERIES_MU_PW),
+    + tuple({"particles": {"elliptic_factor": 1.15}, "base": {"friction": m}} for m in FULL_SERIES_MU_PW)
+    + tuple({"particles": {"elliptic_factor": 1.175}, "base": {"friction": m}}
+            for m in sorted(CONVENTION_MU_PW + FULL_SERIES_MU_PW)),
     max_extensions=1,
 )
 #: The chosen elongated grain and the regular pentagons at dt sqrt(g/d) = 0.01, otherwise under the
@@ -296,7 +297,8 @@ PRESETS["elliptic-factor-band"] = Preset(
 PRESETS["elliptic-factor-band-dt0.01"] = Preset(
     description="the chosen elongated grain and the regular pentagons under letter-vertex-gaps at "
                 "dt sqrt(g/d) = 0.01, four mu_pw",
-    base=_merge(PRESETS["elliptic-factor-band"].base, {"solver": {"dt_scaled": 0.01}}),
+    base=_merge(PRESETS["elliptic-factor-band"].base, {"particles": {"elliptic_factor": CHOSEN_ELLIPTIC_FACTOR},
+                                                        "solver": {"dt_scaled": 0.01}}),
     variations=tuple({"particles": particles, "base": {"friction": m}}
                      for particles in ({"shape": "elongated", "elliptic_factor": CHOSEN_ELLIPTIC_FACTOR},
                                        {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None})
@@ -316,8 +318,10 @@ def run_name(config):
     p, c = config.particles, config.chute
     seed = f"_seed{config.run.seed}" if config.run.seed else ""
     launch = f"_{launch_tag(c.launch_angle_deg, c.launch_duration)}" if c.launched else ""
+    phase = f"_phase{p.vertex_phase.capitalize()}" if p.vertex_phase is not None else ""
+    spread = f"_efs{p.elliptic_factor_spread:g}" if p.elliptic_factor_spread is not None else ""
     return (f"{p.shape}_ef{p.elliptic_factor:g}_mupw{config.base.friction:g}_th{c.angle_deg:g}_H{c.height:g}"
-            f"_g{c.gravity:g}_rho{p.density:g}{launch}{seed}")
+            f"_g{c.gravity:g}_rho{p.density:g}{launch}{phase}{spread}{seed}")
 
 
 def preset_configs(preset):
