@@ -45,7 +45,7 @@ from granular_slip.chute_run import (PROFILE_ERROR_UNITS, PROFILE_UNITS, WALL_UN
                                      resume_point, run_chute, saved_flow_time)
 from granular_slip.io.checkpoint import load_checkpoint
 from granular_slip.simulation import SimulationError
-from granular_slip.config import RunConfig, load_config
+from granular_slip.config import RunConfig, estimate_run, load_config
 from granular_slip.io.atomic import atomic_write
 from granular_slip.presets import CAMPAIGN_SOLVER
 
@@ -62,14 +62,16 @@ RESULT_COLUMNS = ("duration", "n_bodies", "bed_height_over_d", *sorted(set(WALL_
 @dataclass(frozen=True)
 class Preset:
     """A campaign: its base parameters, the list of variations, the velocity-drift bound
-    its runs are judged steady by (dimensionless, see :mod:`granular_slip.analysis.steady`) and
-    how many averaging windows a flowing run that is not steady may be lengthened by."""
+    its runs are judged steady by (dimensionless, see :mod:`granular_slip.analysis.steady`),
+    how many averaging windows a flowing run that is not steady may be lengthened by, and its
+    group in ``granular-slip campaign --list`` (:data:`PRESET_GROUPS`)."""
 
     description: str
     base: dict
     variations: tuple
     velocity_drift_bound: float = VELOCITY_DRIFT
     max_extensions: int = 0
+    group: str = "study"
 
 
 #: Base configuration of the letter's campaign (every variation changes some of it).
@@ -139,10 +141,12 @@ PRESETS = {
     # average (rms 5.5 %), and 2 runs ended above the 5 % bound (5.4 %, 6.0 %); a run not steady
     # at 10 s goes on for up to two more windows (16 s, the time constant of the transient being ~2 s).
     "paper": Preset(
-        description="the letter's simulations: mu_pw, H, theta, g, rho_p and shape variations",
+        description="the letter's simulations under the package's own numerics: mu_pw, H, theta, g, rho_p "
+                    "and shape variations",
         base=PAPER_BASE,
         variations=_paper_variations(),
         max_extensions=2,
+        group="reproduction",
     ),
     # The quick cell's 153 grains fluctuate: over 3 s windows on the plateaus of its flows at 30 deg
     # (6-14 s of flow, 24 windows of elongated mu_pw 0.65, 0.7, 0.8 and regular 0.65) the velocity
@@ -169,6 +173,7 @@ PRESETS = {
         },
         variations=_quick_variations(),
         velocity_drift_bound=0.15,
+        group="test",
     ),
 }
 # Other realisations of the quick runs: the same cells, deposited from other seeds. Their spread
@@ -178,6 +183,7 @@ PRESETS["quick-replicas"] = Preset(
     base=PRESETS["quick"].base,
     variations=_replica_variations(),
     velocity_drift_bound=PRESETS["quick"].velocity_drift_bound,
+    group="test",
 )
 
 
@@ -239,15 +245,14 @@ PRESETS["major-axis-pentagons"] = Preset(
                      for f in (1.5, 1.25) for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
-#: The letter's conventions as the decision rule of data/README.md chooses them
+#: The simulation conventions of the rule of data/README.md before LMGC90's face gaps
 #: (data/processed/attribution/decision.json): LMGC90's example numerics with its contact
 #: configuration, and for the elongated grains the elliptic factor 1.25 with vertex 0 on the minor
 #: axis; the paper campaign's mu_pw series of both shapes. Its slip laws are read with the chosen
 #: reading (v_slip and gamma_dot of the Bagnold profile fitted to the bulk, at the wall).
-PRESETS["letter"] = Preset(
-    description="the letter's conventions as the decision rule chooses them: LMGC90's example numerics and "
-                "contact configuration, regular pentagons and elongated ones of elliptic factor 1.25, the "
-                "paper's mu_pw series",
+PRESETS["letter-clipped-gaps"] = Preset(
+    description="LMGC90's example numerics and contact configuration with the package's clipped face gaps, "
+                "regular pentagons and elongated ones of elliptic factor 1.25 (minor axis), the paper's mu_pw series",
     base=_convention_base({"shape": "regular", "elliptic_factor": 1.0},
                           {**LMGC90_EXAMPLE_SOLVER, "contact_configuration": "predicted"}),
     variations=tuple({"particles": {"shape": shape, "elliptic_factor": factor}, "base": {"friction": m}}
@@ -255,17 +260,18 @@ PRESETS["letter"] = Preset(
     max_extensions=1,
 )
 
-#: The ``letter`` preset with LMGC90's face gaps as well: the gap of a face point clipped to the
+#: The ``letter-clipped-gaps`` preset with LMGC90's face gaps as well: the gap of a face point clipped to the
 #: reference face is its incident vertex's (``solver.face_gap = "vertex"``, LMGC90's shadow
 #: overlap), with which one step of the two engines from one state is the same
 #: (``bench/lmgc90/contact_sets.py``). The runaway guard allows a whole smallest diameter per step:
 #: at dt sqrt(g/d) = 0.05 half of one is a speed of about 10 sqrt(g d) relative to the flow, which
 #: grains thrown off the surface reach (at 0.5 it stops two of the first four regular runs).
 PRESETS["letter-vertex-gaps"] = Preset(
-    description="the letter preset with LMGC90's face gaps (a clipped face point's gap from its incident vertex)",
-    base=_merge(PRESETS["letter"].base, {"solver": {"face_gap": "vertex", "max_displacement": 1.0}}),
-    variations=PRESETS["letter"].variations,
-    max_extensions=PRESETS["letter"].max_extensions,
+    description="the conventions the rule keeps (letter-clipped-gaps with LMGC90's face gaps: a clipped face "
+                "point's gap from its incident vertex), regular and ef 1.25 minor-axis pentagons, the paper's mu_pw",
+    base=_merge(PRESETS["letter-clipped-gaps"].base, {"solver": {"face_gap": "vertex", "max_displacement": 1.0}}),
+    variations=PRESETS["letter-clipped-gaps"].variations,
+    max_extensions=PRESETS["letter-clipped-gaps"].max_extensions,
 )
 
 
@@ -305,6 +311,43 @@ PRESETS["elliptic-factor-band-dt0.01"] = Preset(
                      for m in CONVENTION_MU_PW),
     max_extensions=1,
 )
+
+
+#: The elongated grain of the letter under the rules' choices: vertex 0 on the major axis, the
+#: chosen elliptic factor.
+LETTER_GRAIN = {"shape": "elongated", "elliptic_factor": CHOSEN_ELLIPTIC_FACTOR, "vertex_axis": "major"}
+#: The base case of ``letter``: the conventions of ``letter-vertex-gaps`` with the chosen grain.
+LETTER_BASE = _merge(PRESETS["letter-vertex-gaps"].base, {"particles": LETTER_GRAIN})
+
+
+def _letter_variations():
+    """The paper campaign's configurations with the chosen grain: both shapes' mu_pw series and the
+    theta, H, g and rho_p variations of the base case."""
+    regular = {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None}
+    runs = [{"particles": grain, "base": {"friction": m}} for grain in (LETTER_GRAIN, regular) for m in PAPER_MU_PW]
+    runs += [{"chute": {"angle_deg": a}} for a in (26.0, 27.0, 28.0, 30.0)]
+    runs += [{"chute": {"height": h}} for h in (40.0, 80.0, 100.0)]
+    runs += [_gravity_variation(LETTER_BASE, g) for g in (19.62, 98.1)]
+    runs += [{"particles": {"density": rho}} for rho in (5000.0, 10000.0)]
+    return tuple(runs)
+
+
+#: The letter's whole study under the conventions the rules keep: the numerics, contact
+#: configuration and face gaps of ``letter-vertex-gaps`` (data/README.md), the elongated grain of
+#: the rule of data/processed/elliptic-factor-band/, every configuration of ``paper`` but the
+#: package's guessed factors 1.25 and 2. Runs another preset has made with the same configuration
+#: are taken from it (:func:`adopt_shared_runs`).
+PRESETS["letter"] = Preset(
+    description="the letter's whole study under the conventions the rules keep: both shapes' mu_pw series, "
+                "theta, H, g and rho_p, the chosen elongated grain",
+    base=LETTER_BASE,
+    variations=_letter_variations(),
+    max_extensions=1,
+    group="reproduction",
+)
+#: The groups of ``granular-slip campaign --list``, in its order.
+PRESET_GROUPS = {"reproduction": "the letter's study", "study": "studies of one question each",
+                 "test": "small campaigns the tests and the quick report run"}
 
 
 def launch_tag(angle_deg, duration):
@@ -525,6 +568,91 @@ def _record_failure(out_dir, name, config, message):
         write_rows(out_dir / "failures.csv", rows.values(), FAILURE_COLUMNS)
 
 
+def adopt_shared_runs(preset, configs, root):
+    """Take into ``processed/<preset>/`` the rows and profiles of runs another preset has made with
+    the same configuration (the same run_id: one deterministic run), where the row is final under
+    ``preset``'s lengthening rule and ``preset`` has none of its own.
+
+    Parameters
+    ----------
+    preset : str
+    configs : dict of str to RunConfig
+        The preset's runs by name.
+    root : path
+        The repository's ``data/`` directory.
+
+    Returns
+    -------
+    dict of str to str
+        The adopted run names, each with the preset it came from.
+    """
+    processed = Path(root) / "processed"
+    out_dir, spec = processed / preset, PRESETS[preset]
+    wanted = {config.run_id(): name for name, config in configs.items()
+              if not _recorded(out_dir, name, config, spec.max_extensions)}
+    adopted = {}
+    for other in sorted(path.parent for path in processed.glob("*/runs.csv")):
+        if other.name == preset or not wanted:
+            continue
+        for row in read_rows(other / "runs.csv"):
+            name = wanted.get(row["run_id"])
+            profile = other / "profiles" / f"{row['name']}.npz"
+            if name is None or not profile.exists():
+                continue
+            extensions = round((row["duration"] - configs[name].run.duration) / configs[name].run.averaging_window)
+            if not (row["steady"] or not row["flowing"] or extensions >= spec.max_extensions):
+                continue
+            with exclusive(out_dir / "runs.csv.lock", wait=True):
+                rows = {r["name"]: r for r in read_rows(out_dir / "runs.csv")}
+                rows[name] = {**row, "name": name}
+                write_rows(out_dir / "runs.csv", rows.values())
+            with atomic_write(out_dir / "profiles" / f"{name}.npz") as temporary:
+                temporary.write_bytes(profile.read_bytes())
+            adopted[name] = other.name
+            del wanted[row["run_id"]]
+    return adopted
+
+
+def expected_cost(preset, root):
+    """What is left of a campaign and its expected cost, before any run.
+
+    The cost of a run is its grains x steps (:func:`granular_slip.config.estimate_run`, the deposit
+    at its longest) x its bed height, at the median wall seconds per grain-step per unit height of
+    the finished runs of every preset with the same [solver] keys: Gauss-Seidel's sweeps per step
+    grow about linearly with the depth of the bed.
+
+    Parameters
+    ----------
+    preset : str
+    root : path
+        The repository's ``data/`` directory.
+
+    Returns
+    -------
+    dict
+        ``runs`` (the preset's), ``left`` (neither recorded nor another preset's), ``core_hours``
+        (of the runs left; NaN without a measured run) and ``measured`` (the runs the rate is from).
+    """
+    processed = Path(root) / "processed"
+    solver = PRESETS[preset].base.get("solver", {})
+    rates = []
+    for name, spec in PRESETS.items():
+        if spec.base.get("solver", {}) != solver:
+            continue
+        for row in read_rows(processed / name / "runs.csv"):
+            if row["steps"] and row["n_bodies"] and row["height"] and math.isfinite(row["wall_seconds"]):
+                rates.append(row["wall_seconds"] / (row["steps"] * row["n_bodies"] * row["height"]))
+    configs = preset_configs(preset)
+    shared = {row["run_id"] for other in processed.glob("*/runs.csv") for row in read_rows(other)}
+    left = {name: config for name, config in configs.items()
+            if not _recorded(processed / preset, name, config, PRESETS[preset].max_extensions)
+            and config.run_id() not in shared}
+    rate = float(np.median(rates)) if rates else math.nan
+    work = sum(estimate_run(c).steps * estimate_run(c).grains * c.chute.height for c in left.values())
+    return {"runs": len(configs), "left": len(left), "core_hours": rate * work / 3600 if left else 0.0,
+            "measured": len(rates)}
+
+
 def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=None):
     """Run every pending configuration of ``preset``.
 
@@ -563,6 +691,8 @@ def run_campaign(preset, *, root, jobs=1, scheduler=None, progress=None, only=No
     configs = {path.stem: load_config(path) for path in sorted(config_dir.glob("*.toml"))}
     configs = {n: c for n, c in configs.items() if n in preset_configs(preset)}
     spec = PRESETS[preset]
+    for name, source in adopt_shared_runs(preset, configs, root).items():
+        print(f"campaign {preset}: run {name} taken from {source} (the same configuration)", file=sys.stderr)
     order = list(configs) if only is None else list(dict.fromkeys(only))
     pending = {name: configs[name] for name in order
                if not _recorded(out_dir, name, configs[name], spec.max_extensions)}

@@ -54,7 +54,8 @@ def chute_scene(config):
     shapes, _, angles = polydisperse_polygons(
         n_bodies, n_vertices=particles.n_vertices, elliptic_factor=particles.elliptic_factor,
         diameter=d, polydispersity=particles.polydispersity, rng=rng,
-        vertex_axis=particles.vertex_axis or "minor")
+        vertex_axis=particles.vertex_axis or "minor", vertex_phase=particles.vertex_phase,
+        elliptic_factor_spread=particles.elliptic_factor_spread)
     radius = max(float(np.linalg.norm(s, axis=1).max()) for s in shapes)
     n_columns = max(1, int(length // (2.05 * radius)))
     pitch_x = length / n_columns

@@ -238,9 +238,25 @@ def _profiles(args):
     print(f"wrote {output}")
 
 
-def _campaign(args):
-    from granular_slip.campaign import RUN_STATES, campaign_status, run_campaign
+def _list_presets():
+    from granular_slip.campaign import PRESET_GROUPS, PRESETS, preset_configs
 
+    width = max(map(len, PRESETS))
+    for group, title in PRESET_GROUPS.items():
+        print(f"{group}: {title}")
+        for name, spec in PRESETS.items():
+            if spec.group == group:
+                print(f"  {name:<{width}}  {len(preset_configs(name)):>3} runs  {spec.description}")
+
+
+def _campaign(args):
+    from granular_slip.campaign import RUN_STATES, campaign_status, expected_cost, run_campaign
+
+    if args.list:
+        _list_presets()
+        return
+    if args.preset is None:
+        raise CommandError("campaign: give a preset (granular-slip campaign --list names them)", 2)
     if args.status:
         status = campaign_status(args.preset, root=args.data)
         width = max(len(entry["name"]) for entry in status)
@@ -254,6 +270,10 @@ def _campaign(args):
         print(f"campaign {args.preset}: {len(status)} runs: " + ", ".join(counts)
               + f"; {spent:.1f} wall hours so far")
         return
+    cost = expected_cost(args.preset, args.data)
+    hours = (f"about {cost['core_hours']:.1f} core-hours (from {cost['measured']} finished runs of its numerics)"
+             if math.isfinite(cost["core_hours"]) else "no finished run of its numerics to cost them by")
+    print(f"campaign {args.preset}: {cost['runs']} runs, {cost['left']} to simulate: {hours}", file=sys.stderr)
     done = run_campaign(args.preset, root=args.data, jobs=args.jobs, scheduler=args.scheduler,
                         progress=args.progress, only=args.only)
     print(f"campaign {args.preset}: {len(done)} runs completed; results in {Path(args.data) / 'processed' / args.preset}")
@@ -439,7 +459,8 @@ def build_parser():
     profiles.set_defaults(handler=_profiles)
 
     campaign = commands.add_parser("campaign", help="run a preset's configurations (resumable)")
-    campaign.add_argument("preset", choices=tuple(PRESETS))
+    campaign.add_argument("preset", nargs="?", choices=tuple(PRESETS))
+    campaign.add_argument("--list", action="store_true", help="list the presets by group, one line each; run nothing")
     campaign.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     campaign.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler instead")
     campaign.add_argument("--data", default="data", metavar="DIR", help="the data/ directory (default ./data)")

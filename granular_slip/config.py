@@ -145,6 +145,20 @@ class Particles(_Section):
         (:func:`granular_slip.geometry.elliptic_polygon`): "minor", or "major" as LMGC90's
         ``rigidOvoidPolygon`` places it; for pentagons these are two different shapes. None
         (the default): "minor". Only for shape "elongated".
+    vertex_phase : {"random"} or None
+        "random": the grains are irregular, each its own polygon, vertex 0 of each at a
+        parametric angle phi0 on its ellipse drawn uniform in [0, 2 pi / n_vertices)
+        (:func:`granular_slip.geometry.elliptic_polygon`'s ``phase``) in place of
+        ``vertex_axis``, which must then be absent. None (the default): every grain's vertex 0
+        on ``vertex_axis``. Only for shape "elongated".
+    elliptic_factor_spread : float or None
+        s in (0, 1): each grain's elliptic factor is uniform in elliptic_factor (1 - s) ..
+        elliptic_factor (1 + s) [1], whose lower end must be >= 1, i.e.
+        s <= 1 - 1 / elliptic_factor. None (the default): every grain's factor is
+        ``elliptic_factor``. Only for shape "elongated".
+
+    Whatever its phase and factor, grain p keeps its area-equivalent diameter
+    d_p = sqrt(4 A_p / pi), drawn uniform within d_p (1 ± p) as ``polydispersity`` says.
     """
 
     section: ClassVar[str] = "particles"
@@ -157,6 +171,8 @@ class Particles(_Section):
     friction: float = _number(0.3, ge=0)
     restitution: float = _number(0.0, ge=0, le=1)
     vertex_axis: str | None = _choice(None, "minor", "major", optional=True)
+    vertex_phase: str | None = _choice(None, "random", optional=True)
+    elliptic_factor_spread: float | None = _number(None, gt=0, lt=1, optional=True)
 
     def __post_init__(self):
         super().__post_init__()
@@ -166,6 +182,25 @@ class Particles(_Section):
             self._fail("elliptic_factor", "1 for shape 'regular'")
         if self.shape == "elongated" and self.elliptic_factor == 1:
             self._fail("elliptic_factor", "> 1 for shape 'elongated'")
+        self._check_irregular()
+
+    def _check_irregular(self):
+        """Refuse a vertex phase or a factor spread that a grain of this shape cannot take."""
+        if self.vertex_phase is not None and self.shape == "regular":
+            self._fail("vertex_phase", "absent for shape 'regular' (a regular polygon has one shape)")
+        if self.vertex_phase is not None and self.vertex_axis is not None:
+            self._fail("vertex_phase", f"absent when particles.vertex_axis = {self.vertex_axis!r} is set "
+                                       "(a random phase places vertex 0 in place of the axis)")
+        if self.elliptic_factor_spread is None:
+            return
+        if self.shape == "regular":
+            self._fail("elliptic_factor_spread", "absent for shape 'regular' (its elliptic factor is 1)")
+        if self.elliptic_factor * (1 - self.elliptic_factor_spread) < 1:
+            # rounded down, so that the value the message names is itself accepted
+            largest = math.floor((1 - 1 / self.elliptic_factor) * 1e6) / 1e6
+            self._fail("elliptic_factor_spread",
+                       f"<= {largest:g} (1 - 1 / particles.elliptic_factor, with particles.elliptic_factor = "
+                       f"{self.elliptic_factor:g}) so that every grain's factor is >= 1")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -72,9 +72,9 @@ STUDIES = (
     Study("H4 + H6 + H7", "LMGC90's example numerics and contact configuration, the flow started cold",
           "cold-start-predicted-contacts", "regular", 1.0),
     Study("H8", "H4 + H7 with LMGC90's face gaps (a clipped face point's gap from its incident vertex)",
-          "letter-vertex-gaps", "regular", 1.0, reference="letter"),
+          "letter-vertex-gaps", "regular", 1.0, reference="letter-clipped-gaps"),
     Study("H8", "H4 + H7 with LMGC90's face gaps, elongated pentagons of elliptic factor 1.25",
-          "letter-vertex-gaps", "elongated", 1.25, reference="letter"),
+          "letter-vertex-gaps", "elongated", 1.25, reference="letter-clipped-gaps"),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.5", "major-axis-pentagons", "elongated", 1.5),
     Study("H3", "vertex 0 on the major axis, elliptic factor 1.25", "major-axis-pentagons", "elongated", 1.25),
 )

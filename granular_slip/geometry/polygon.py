@@ -106,15 +106,15 @@ def equivalent_diameter(area):
 VERTEX_AXES = ("minor", "major")
 
 
-def elliptic_polygon(n_vertices, elliptic_factor, diameter, vertex_axis="minor"):
+def elliptic_polygon(n_vertices, elliptic_factor, diameter, vertex_axis="minor", *, phase=None):
     """Polygon whose vertices sit on an ellipse, centroid at the origin.
 
     Vertex ``k`` is at parametric angle ``2 pi k / n + phi0`` on the ellipse of
     semi-axes (ra, rb), (ra cos phi, rb sin phi), with ra / rb = ``elliptic_factor``;
-    phi0 = pi / 2 puts vertex 0 on the minor axis, phi0 = 0 on the major axis. The
-    size is set so that the area-equivalent diameter is ``diameter``.
-    ``elliptic_factor = 1`` gives the regular polygon (either axis: the same
-    polygon rotated).
+    phi0 = pi / 2 puts vertex 0 on the minor axis, phi0 = 0 on the major axis, and
+    ``phase`` sets any other phi0. The size is set so that the area-equivalent
+    diameter is ``diameter``. ``elliptic_factor = 1`` gives the regular polygon
+    (any phase: the same polygon rotated).
 
     Parameters
     ----------
@@ -126,6 +126,9 @@ def elliptic_polygon(n_vertices, elliptic_factor, diameter, vertex_axis="minor")
         Area-equivalent diameter [m], > 0.
     vertex_axis : {"minor", "major"}
         The axis vertex 0 lies on (:data:`VERTEX_AXES`).
+    phase : float, optional
+        The parametric angle phi0 of vertex 0 [rad], finite; when given, it replaces
+        ``vertex_axis``.
 
     Returns
     -------
@@ -139,7 +142,11 @@ def elliptic_polygon(n_vertices, elliptic_factor, diameter, vertex_axis="minor")
         raise ValueError(f"elliptic_factor = {elliptic_factor} must be >= 1")
     if not np.isfinite(diameter) or diameter <= 0:
         raise ValueError(f"diameter = {diameter} must be > 0")
-    phi = 2 * np.pi * np.arange(int(n_vertices)) / n_vertices + (np.pi / 2 if vertex_axis == "minor" else 0.0)
+    if phase is not None and not np.isfinite(phase):
+        raise ValueError(f"phase = {phase} must be finite")
+    if phase is None:
+        phase = np.pi / 2 if vertex_axis == "minor" else 0.0
+    phi = 2 * np.pi * np.arange(int(n_vertices)) / n_vertices + phase
     unit = np.column_stack((elliptic_factor * np.cos(phi), np.sin(phi)))
     area, centroid, _ = mass_properties_reference(unit)
     scale = 0.5 * diameter * np.sqrt(np.pi / area)

@@ -92,6 +92,26 @@ def test_a_failed_run_is_recorded_and_skipped_and_the_others_go_on(tiny_preset, 
     assert run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False) == []
 
 
+def test_a_run_another_preset_made_with_the_same_configuration_is_taken_not_rerun(tiny_preset, tmp_path, monkeypatch):
+    first = sorted(campaign.preset_configs(tiny_preset))[0]
+    run_campaign(tiny_preset, root=tmp_path, jobs=1, progress=False, only=[first])
+    # a preset holding the same two configurations: one is made, the other is not
+    monkeypatch.setitem(PRESETS, "twin", Preset(description="the same runs", base=TINY.base,
+                                               variations=TINY.variations))
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("a shared run was simulated again")
+
+    monkeypatch.setattr(campaign, "run_chute", no_simulation)
+    adopted = campaign.adopt_shared_runs("twin", campaign.preset_configs("twin"), tmp_path)
+    assert adopted == {first: tiny_preset}
+    source, taken = (read_rows(tmp_path / "processed" / p / "runs.csv") for p in (tiny_preset, "twin"))
+    assert taken == source
+    assert ((tmp_path / "processed" / "twin" / "profiles" / f"{first}.npz").read_bytes()
+            == (tmp_path / "processed" / tiny_preset / "profiles" / f"{first}.npz").read_bytes())
+    assert campaign.adopt_shared_runs("twin", campaign.preset_configs("twin"), tmp_path) == {}
+
+
 def test_text_columns_stay_text_when_they_look_like_numbers(tmp_path):
     path = tmp_path / "failures.csv"
     path.write_text("name,run_id,reason\n1e5,123456789012,7\n")

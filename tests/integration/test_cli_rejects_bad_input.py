@@ -159,3 +159,7 @@ def test_predict_refuses_a_bad_chute_before_any_work(capsys, monkeypatch, option
 
 def test_predict_needs_every_parameter_of_the_chute(capsys):
     assert_rejected(capsys, ["predict", "--angle", "29", "--height", "30"], "required: --mu-pw")
+
+
+def test_campaign_without_a_preset_names_the_list(capsys):
+    assert_rejected(capsys, ["campaign"], "give a preset", "campaign --list")
