@@ -6,8 +6,10 @@ ones. Stars: the letter's (A, B); a filled circle: the package's reading of the 
 grey points: every other reading (95 % bootstrap intervals), the decision rule's choice ringed;
 squares: the simulation settings under the package's reading (open) and the chosen one (filled),
 each beside the paper runs of the same mu_pw (crosses); diamonds: the preset of the conventions
-the rule keeps (``LETTER_PRESET``) under the two readings. A is on a log axis. A reading with a
-positive slip number in fewer than half of the runs is not drawn.
+the rule keeps (``LETTER_PRESET``) under the two readings; triangles: the elongated grains of the
+elliptic-factor band (``data/processed/elliptic-factor-band/choice.json``) under the chosen reading,
+labelled with their factor, the rule's choice ringed. A is on a log axis. A reading with a positive
+slip number in fewer than half of the runs is not drawn.
 """
 import json
 import math
@@ -16,6 +18,7 @@ import sys
 import common
 import paths
 from granular_slip.analysis.attribution import LETTER_PRESET, read_table
+from granular_slip.analysis.elliptic_factor import BAND_PRESET, CHOICE
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS
 
 STEM = "attribution"
@@ -43,6 +46,32 @@ def _point(axes, row, **style):
     error_A = [[row["A"] - row["A_low"]], [row["A_high"] - row["A"]]]
     error_B = [[row["B"] - row["B_low"]], [row["B_high"] - row["B"]]]
     axes.errorbar([row["A"]], [row["B"]], xerr=error_A, yerr=error_B, elinewidth=0.5, capsize=0, **style)
+
+
+def _band(axes):
+    """The elliptic-factor band under the chosen reading (``choice.json``), each point labelled with its
+    factor, the rule's choice ringed, and the chosen grain at dt sqrt(g/d) = 0.01."""
+    path = paths.PROCESSED / BAND_PRESET / CHOICE.name
+    if not path.exists():
+        return
+    choice = json.loads(path.read_text())
+    band = [entry for entry in choice["band"] if entry["A"] is not None]
+    axes.plot([e["A"] for e in band], [e["B"] for e in band], "-", color="C0", lw=0.6, zorder=2)
+    for entry in band:
+        row = {"A": entry["A"], "B": entry["B"], "A_low": entry["A_ci"][0], "A_high": entry["A_ci"][1],
+               "B_low": entry["B_ci"][0], "B_high": entry["B_ci"][1], "n_points": 1, "n_runs": 1}
+        _point(axes, row, fmt="v", color="C0", ms=4, zorder=3,
+               label="elliptic factor f, vertex 0 on the major axis (chosen reading)")
+        axes.annotate(f"{entry['elliptic_factor']:g}", (entry["A"], entry["B"]), xytext=(3, -7),
+                      textcoords="offset points", fontsize=4.5, color="C0")
+        if entry["elliptic_factor"] == choice["choice"]["elliptic_factor"]:
+            axes.plot([entry["A"]], [entry["B"]], "o", mfc="none", color="C0", ms=9, mew=1.0, zorder=4,
+                      label="the factor the rule chooses")
+    fine = choice["check"].get("elongated")
+    if fine is not None:
+        row = {"A": fine["A"], "B": fine["B"], "A_low": fine["A_ci"][0], "A_high": fine["A_ci"][1],
+               "B_low": fine["B_ci"][0], "B_high": fine["B_ci"][1], "n_points": 1, "n_runs": 1}
+        _point(axes, row, fmt="^", color="C9", ms=5, zorder=3, label="the chosen factor at dt √(g/d) = 0.01")
 
 
 def main():
@@ -81,6 +110,8 @@ def main():
                 package = _is_package(row)
                 _point(axes, row, fmt="D", color="C3", mfc="none" if package else "C3", ms=6, zorder=4,
                        label=f"preset {LETTER_PRESET} ({'package' if package else 'chosen'} reading)")
+        if shape == "elongated":
+            _band(axes)
         A, B = LETTER_SLIP_LAWS[shape]
         axes.plot([A], [B], "*", color="C3", ms=12, zorder=5, label=f"letter (A = {A:g}, B = {B:g})")
         axes.set_xscale("log")

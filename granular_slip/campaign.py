@@ -602,6 +602,7 @@ def adopt_shared_runs(preset, configs, root):
             extensions = round((row["duration"] - configs[name].run.duration) / configs[name].run.averaging_window)
             if not (row["steady"] or not row["flowing"] or extensions >= spec.max_extensions):
                 continue
+            (out_dir / "profiles").mkdir(parents=True, exist_ok=True)
             with exclusive(out_dir / "runs.csv.lock", wait=True):
                 rows = {r["name"]: r for r in read_rows(out_dir / "runs.csv")}
                 rows[name] = {**row, "name": name}
