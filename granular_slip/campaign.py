@@ -313,6 +313,20 @@ PRESETS["elliptic-factor-band-dt0.01"] = Preset(
 )
 
 
+#: Irregular grains at the chosen factor, under the conventions of ``letter-vertex-gaps``: each
+#: grain's vertex phase on its ellipse drawn in [0, 2 pi / 5), and with it each grain's factor drawn
+#: within +-10 % of the chosen one (data/processed/elliptic-factor-band/decision_rule.md, H10).
+IRREGULAR_SPREAD = 0.1
+PRESETS["irregular-grains"] = Preset(
+    description="elongated pentagons of the chosen factor, each its own pentagon: the vertex phase drawn per "
+                "grain, and the factor drawn per grain within +-10 %, under letter-vertex-gaps, four mu_pw",
+    base=_merge(PRESETS["elliptic-factor-band"].base,
+                {"particles": {"elliptic_factor": CHOSEN_ELLIPTIC_FACTOR, "vertex_axis": None,
+                               "vertex_phase": "random"}}),
+    variations=tuple({"particles": particles, "base": {"friction": m}}
+                     for particles in ({}, {"elliptic_factor_spread": IRREGULAR_SPREAD}) for m in CONVENTION_MU_PW),
+    max_extensions=1,
+)
 #: The elongated grain of the letter under the rules' choices: vertex 0 on the major axis, the
 #: chosen elliptic factor.
 LETTER_GRAIN = {"shape": "elongated", "elliptic_factor": CHOSEN_ELLIPTIC_FACTOR, "vertex_axis": "major"}
