@@ -359,6 +359,40 @@ PRESETS["letter"] = Preset(
     max_extensions=1,
     group="reproduction",
 )
+#: The time steps and mu_pw of the time-step study (data/processed/dt-study/decision_rule.md), and the
+#: deposit seeds of its realisations at the two ends of the dt range.
+DT_STUDY_STEPS = (0.05, 0.025, 0.01, 0.005)
+DT_STUDY_MU_PW = (0.63, 0.8, 1.08)
+DT_STUDY_SEEDS = (1, 2)
+
+
+def _dt_study_variations():
+    """Both shapes at DT_STUDY_MU_PW and every step; other deposits at the two extreme steps."""
+    grains = (LETTER_GRAIN, {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None})
+    runs = [{"particles": grain, "base": {"friction": m}, "solver": {"dt_scaled": dt}}
+            for dt in DT_STUDY_STEPS for grain in grains for m in DT_STUDY_MU_PW]
+    runs += [{"particles": grain, "base": {"friction": m}, "solver": {"dt_scaled": dt}, "run": {"seed": seed}}
+             for seed in DT_STUDY_SEEDS for dt in (DT_STUDY_STEPS[0], DT_STUDY_STEPS[-1])
+             for grain in grains for m in DT_STUDY_MU_PW]
+    return tuple(runs)
+
+
+#: The time step under LMGC90's contact conventions (those of ``letter``) and under the package's
+#: (contacts at the step's start, clipped face gaps), the rest of the numerics the letter's.
+PRESETS["dt-study"] = Preset(
+    description="both shapes at three mu_pw and dt sqrt(g/d) 0.05, 0.025, 0.01, 0.005 under the letter's "
+                "conventions, three deposits at the two extreme steps",
+    base=LETTER_BASE,
+    variations=_dt_study_variations(),
+    max_extensions=1,
+)
+PRESETS["dt-study-package-contacts"] = Preset(
+    description="the runs of dt-study with the package's contact conventions (contacts at the step's start, "
+                "clipped face gaps)",
+    base=_merge(LETTER_BASE, {"solver": {"contact_configuration": "start", "face_gap": "clipped"}}),
+    variations=_dt_study_variations(),
+    max_extensions=1,
+)
 #: The groups of ``granular-slip campaign --list``, in its order.
 PRESET_GROUPS = {"reproduction": "the letter's study", "study": "studies of one question each",
                  "test": "small campaigns the tests and the quick report run"}
@@ -382,12 +416,24 @@ def run_name(config):
 
 
 def preset_configs(preset):
-    """The configurations of a preset, by run name (dict of str to RunConfig)."""
+    """The configurations of a preset, by run name (dict of str to RunConfig): :func:`run_name`, with
+    ``_dt<dt sqrt(g/d)>`` added where a variation sets the time step.
+
+    Raises
+    ------
+    ValueError
+        If two variations give one name.
+    """
     spec = PRESETS[preset]
     configs = {}
     for change in spec.variations:
         config = RunConfig.from_dict(_merge(spec.base, change))
-        configs[run_name(config)] = config
+        name = run_name(config)
+        if "dt_scaled" in change.get("solver", {}):
+            name += f"_dt{config.solver.dt_scaled:g}"
+        if name in configs:
+            raise ValueError(f"preset {preset!r}: two variations are both named {name}")
+        configs[name] = config
     return configs
 
 
