@@ -277,7 +277,7 @@ PRESETS["letter-vertex-gaps"] = Preset(
 
 #: The elliptic factor the decision rule of data/processed/elliptic-factor-band/ chooses for the
 #: letter's elongated grain (vertex 0 on the major axis).
-CHOSEN_ELLIPTIC_FACTOR = 1.15
+CHOSEN_ELLIPTIC_FACTOR = 1.175
 #: The mu_pw a full series adds to CONVENTION_MU_PW (seven of the letter's list).
 FULL_SERIES_MU_PW = (0.65, 0.8, 1.0)
 

@@ -26,8 +26,11 @@ import math
 import sys
 from pathlib import Path
 
-from granular_slip.analysis.fit import LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B
-from granular_slip.analysis.readings import reading_table
+from granular_slip.analysis.attribution import load_profiles
+from granular_slip.analysis.conventions import fit_convention
+from granular_slip.analysis.fit import (LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, campaign_rows,
+                                        partition_runs)
+from granular_slip.analysis.readings import reading_convention, reading_table
 from granular_slip.io.atomic import atomic_write
 
 #: The letter's ratio of the elongated to the regular A.
@@ -156,6 +159,18 @@ def step_check(at_letter_step, fine_regular, fine_elongated):
     return out
 
 
+def claims(data_dir, preset, elliptic_factor):
+    """The letter's other claims on the elongated runs of one factor of ``preset``, under the letter's
+    reading: the (min, max) over the runs of I_w at the wall, v_rolling / v_sliding and the flow-rate
+    excess over a Coulomb wall (:class:`~granular_slip.analysis.conventions.ConventionFit`)."""
+    rows = campaign_rows(data_dir, preset)
+    fitted, _ = partition_runs(rows, shape="elongated", elliptic_factor=elliptic_factor)
+    fit = fit_convention(fitted, load_profiles(Path(data_dir) / "processed" / preset, fitted),
+                         reading_convention(data_dir, "letter"), n_bootstrap=0)
+    return {"inertial_number": list(fit.inertial_number), "rolling_over_sliding": list(fit.rolling_over_sliding),
+            "flow_rate_excess": list(fit.flow_rate_excess)}
+
+
 def _fits(data_dir, preset):
     """The letter-reading fits of ``preset``, or {} when it has no runs yet."""
     if not (Path(data_dir) / "processed" / preset / "runs.csv").exists():
@@ -182,6 +197,7 @@ def decide(data_dir):
     chosen = next(e for e in band if e["elliptic_factor"] == choice["elliptic_factor"])
     fine = _fits(data_dir, CHECK_PRESET)
     check = step_check(chosen, fine.get("regular"), fine.get(f"elongated_ef{choice['elliptic_factor']:g}"))
+    choice["claims"] = claims(data_dir, BAND_PRESET, choice["elliptic_factor"])
     return {"target_ratio": TARGET_RATIO, "regular": {key: regular[key] for key in ("n_points", "A", "A_ci", "B", "B_ci")},
             "band": band, "interpolated_factor": crossing, "full_series_factor": full_factor,
             "choice": choice, "check": check}

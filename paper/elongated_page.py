@@ -1,0 +1,147 @@
+"""The generated part of the report page "The elongated grain" (paper/elongated.md).
+
+Reads ``data/processed/elliptic-factor-band/choice.json`` (``python -m
+granular_slip.analysis.elliptic_factor``: the band, the rule's choice, its check at dt 0.01), the fits of
+the irregular grains (preset ``irregular-grains``) and of the whole ``letter`` campaign, and the
+rolling-share readings of ``rolling_readings.json``. Returns Markdown.
+"""
+import json
+import math
+from pathlib import Path
+
+from formatting import interval, number, percent
+from granular_slip.analysis.elliptic_factor import BAND_PRESET, CHOICE, TARGET_RATIO, ratio_interval
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, letter_agreement
+from granular_slip.analysis.readings import reading_table
+from granular_slip.analysis.rolling_readings import ROLLING_READINGS
+
+#: The presets whose rolling shares the page reads, beside the band.
+ROLLING_PRESETS = (BAND_PRESET, "elliptic-factor-band-dt0.01", "irregular-grains")
+
+
+def _fit_cells(entry):
+    return (f"{number(entry['A'])} {interval(entry['A_ci'])}", f"{number(entry['B'])} {interval(entry['B_ci'])}")
+
+
+def band_markdown(choice):
+    """The band's table: per factor, the fit and its ratio to the regular A."""
+    regular = choice["regular"]
+    lines = ["| grain | runs fitted | A | B | A / A_regular |", "|---|---|---|---|---|",
+             f"| regular (calibration) | {regular['n_points']} | " + " | ".join(_fit_cells(regular)) + " | 1 |"]
+    for entry in choice["band"]:
+        if entry["A"] is None:
+            lines.append(f"| ef {number(entry['elliptic_factor'])} | {entry['n_points']} | no law (fewer than 3 "
+                         "runs) | | |")
+            continue
+        lines.append(f"| ef {number(entry['elliptic_factor'])} | {entry['n_points']} | " + " | ".join(_fit_cells(entry))
+                     + f" | {number(entry['ratio'])} {interval(entry['ratio_ci'])} |")
+    return "\n".join(lines) + "\n"
+
+
+def choice_markdown(choice):
+    """The rule applied: the crossing, the full series, the choice, and its tests."""
+    c = choice["choice"]
+    entry = next(e for e in choice["band"] if e["elliptic_factor"] == c["elliptic_factor"])
+    A_L, B_L = LETTER_SLIP_LAWS["elongated"]
+    claims = c["claims"]
+    agreement = letter_agreement("elongated", entry["A"], entry["B"])
+    b_inside = entry["B_ci"][0] <= B_L <= entry["B_ci"][1]
+    lines = [
+        f"The band's ln A crosses the target ratio {number(TARGET_RATIO)} at elliptic factor "
+        f"{number(choice['interpolated_factor'], 4)}; the full series runs at "
+        f"{number(choice['full_series_factor'], 4)}. **The rule chooses elliptic factor "
+        f"{number(c['elliptic_factor'], 4)}** ({c['how']}): A / A_regular = {number(c['ratio'])} "
+        f"{interval(c['ratio_ci'])} against the letter's {number(TARGET_RATIO)} "
+        f"({'inside' if c['holds_target'] else 'outside'} the interval, a miss of {number(c['miss'], 2)}).",
+        "",
+        "What the choice then predicts, the letter's claims as tests (under the letter's reading):",
+        "",
+        f"* B = {number(entry['B'])} {interval(entry['B_ci'])} against the letter's {number(B_L)}: "
+        + ("within 0.05" if abs(entry["B"] - B_L) <= 0.05 else f"{number(entry['B'] - B_L, 2)} from it")
+        + (", the letter's value inside the interval." if b_inside else ", the letter's value outside the interval."),
+        f"* A = {number(entry['A'])} against the letter's {number(A_L)} ({percent(agreement['A_difference'])}), "
+        + ("A and B within the letter's tolerance (15 %, 0.05): the letter's elongated law is reproduced."
+           if agreement["reproduced"] else "not both within the letter's tolerance (15 %, 0.05)."),
+        f"* v_rolling / v_sliding {interval(claims['rolling_over_sliding'], 2)} over the runs, against the "
+        "letter's < 0.1.",
+        f"* flow-rate excess over a Coulomb wall {percent(claims['flow_rate_excess'][0])} to "
+        f"{percent(claims['flow_rate_excess'][1])}, against the letter's \"up to 50 %\".",
+        f"* I_w at the wall {interval(claims['inertial_number'], 2)}, against the letter's 5e-3 to 0.15.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def check_markdown(choice):
+    """The chosen grain at dt sqrt(g/d) = 0.01."""
+    check = choice["check"]
+    if check["state"] == "not run":
+        return "The check at dt √(g/d) = 0.01 has no finished runs yet (preset `elliptic-factor-band-dt0.01`).\n"
+    lines = ["| dt √(g/d) | grain | runs fitted | A | B |", "|---|---|---|---|---|"]
+    c = choice["choice"]
+    entry = next(e for e in choice["band"] if e["elliptic_factor"] == c["elliptic_factor"])
+    lines.append(f"| 0.05 | ef {number(c['elliptic_factor'], 4)} | {entry['n_points']} | " + " | ".join(_fit_cells(entry)) + " |")
+    lines.append(f"| 0.01 | ef {number(c['elliptic_factor'], 4)} | {check['elongated']['n_points']} | "
+                 + " | ".join(_fit_cells(check["elongated"])) + " |")
+    if "regular" in check:
+        lines.append(f"| 0.05 | regular | {choice['regular']['n_points']} | " + " | ".join(_fit_cells(choice["regular"])) + " |")
+        lines.append(f"| 0.01 | regular | {check['regular']['n_points']} | " + " | ".join(_fit_cells(check["regular"])) + " |")
+        verdict = (f"The ratio at dt 0.01 is {number(check['ratio'])} {interval(check['ratio_ci'])}, "
+                   f"{percent(check['ratio_change'])} from the ratio at 0.05; B moves by {number(check['B_change'], 2)}.")
+    else:
+        verdict = (f"Without the regular law at dt 0.01 ({check['state']}), A of the grain moves by "
+                   f"{percent(check['A_change'])} and B by {number(check['B_change'], 2)}.")
+    held = "The choice holds at the converged step." if check["holds"] else (
+        "The choice rests on the letter-era step: at dt 0.01 it moves beyond the letter's tolerance.")
+    return "\n".join(lines) + "\n\n" + verdict + " " + held + "\n"
+
+
+def irregular_markdown(data_dir, choice):
+    """H10: the chosen factor with the vertex phase, and the factor, drawn per grain."""
+    path = Path(data_dir) / "processed" / "irregular-grains" / "runs.csv"
+    if not path.exists():
+        return "The irregular grains (preset `irregular-grains`) have no finished runs yet.\n"
+    table = reading_table(data_dir, "irregular-grains", "letter")
+    regular = choice["regular"]
+    lines = ["| bed | runs fitted | A | B | A / A_regular |", "|---|---|---|---|---|"]
+    for name, entry in table.items():
+        if entry["A"] is None:
+            continue
+        ratio = entry["A"] / regular["A"]
+        ratio_ci = ratio_interval(entry["A"], entry["A_ci"], regular["A"], regular["A_ci"])
+        lines.append(f"| {name} | {entry['n_points']} | " + " | ".join(_fit_cells(entry))
+                     + f" | {number(ratio)} {interval(ratio_ci)} |")
+    return "\n".join(lines) + "\n"
+
+
+def rolling_markdown(data_dir):
+    """H12: the rolling share under each reading of the letter's words, per preset and grain."""
+    rows = []
+    for preset in ROLLING_PRESETS:
+        path = Path(data_dir) / "processed" / preset / "rolling_readings.json"
+        if path.exists():
+            for name, run in json.loads(path.read_text()).items():
+                rows.append((preset, name, run))
+    if not rows:
+        return "No rolling readings yet (`python -m granular_slip.analysis.rolling_readings PRESET`).\n"
+    lines = ["| reading | what | runs | v_rolling / v_sliding (min–max over runs) | runs below 0.1 |",
+             "|---|---|---|---|---|"]
+    for key, what in ROLLING_READINGS.items():
+        ratios = [run["readings"][key]["ratio"] for _, _, run in rows if math.isfinite(run["readings"][key]["ratio"])]
+        lines.append(f"| `{key}` | {what} | {len(ratios)} | {number(min(ratios), 2)}–{number(max(ratios), 2)} | "
+                     f"{sum(r < 0.1 for r in ratios)} |")
+    return "\n".join(lines) + "\n"
+
+
+def markdown(data_dir):
+    """The generated Markdown of the page, from ``data_dir`` (the repository's ``data/``)."""
+    path = Path(data_dir) / CHOICE
+    if not path.exists():
+        return "```{note}\nNo choice yet: `python -m granular_slip.analysis.elliptic_factor` writes it.\n```\n"
+    choice = json.loads(path.read_text())
+    return "\n".join([
+        "## The band\n", band_markdown(choice),
+        "## The choice\n", choice_markdown(choice),
+        "## At the converged step\n", check_markdown(choice),
+        "## Irregular grains\n", irregular_markdown(data_dir, choice),
+        "## The rolling share\n", rolling_markdown(data_dir),
+    ])
