@@ -5,6 +5,7 @@ chapters:
   - file: results
   - file: comparison
   - file: attribution
+  - file: elongated
   - file: continuum
   - file: lmgc90
   - file: runs

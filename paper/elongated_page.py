@@ -10,9 +10,9 @@ import math
 from pathlib import Path
 
 from formatting import interval, number, percent
-from granular_slip.analysis.elliptic_factor import BAND_PRESET, CHOICE, TARGET_RATIO, ratio_interval
-from granular_slip.analysis.fit import LETTER_SLIP_LAWS, letter_agreement
-from granular_slip.analysis.readings import reading_table
+from granular_slip.analysis.elliptic_factor import BAND_PRESET, CHOICE, TARGET_RATIO, letter_fit, ratio_interval
+from granular_slip.analysis.fit import LETTER_SLIP_LAWS, campaign_rows, letter_agreement
+from granular_slip.campaign import read_rows
 from granular_slip.analysis.rolling_readings import ROLLING_READINGS
 
 #: The presets whose rolling shares the page reads, beside the band.
@@ -30,10 +30,10 @@ def band_markdown(choice):
              f"| regular (calibration) | {regular['n_points']} | " + " | ".join(_fit_cells(regular)) + " | 1 |"]
     for entry in choice["band"]:
         if entry["A"] is None:
-            lines.append(f"| ef {number(entry['elliptic_factor'])} | {entry['n_points']} | no law (fewer than 3 "
+            lines.append(f"| ef {number(entry['elliptic_factor'], 4)} | {entry['n_points']} | no law (fewer than 3 "
                          "runs) | | |")
             continue
-        lines.append(f"| ef {number(entry['elliptic_factor'])} | {entry['n_points']} | " + " | ".join(_fit_cells(entry))
+        lines.append(f"| ef {number(entry['elliptic_factor'], 4)} | {entry['n_points']} | " + " | ".join(_fit_cells(entry))
                      + f" | {number(entry['ratio'])} {interval(entry['ratio_ci'])} |")
     return "\n".join(lines) + "\n"
 
@@ -95,41 +95,86 @@ def check_markdown(choice):
     return "\n".join(lines) + "\n\n" + verdict + " " + held + "\n"
 
 
+#: The beds of the irregular grains: (label, whether a run belongs to it by its name).
+IRREGULAR_BEDS = (("vertex phase drawn per grain", lambda name: "_phaseRandom" in name and "_efs" not in name),
+                  ("vertex phase and factor (±10 %) drawn per grain", lambda name: "_efs" in name))
+
+
+def _claims_cells(fit):
+    return (interval(fit["rolling_over_sliding"], 2), f"{percent(fit['flow_rate_excess'][1])}",
+            interval(fit["inertial_number"], 2))
+
+
 def irregular_markdown(data_dir, choice):
-    """H10: the chosen factor with the vertex phase, and the factor, drawn per grain."""
-    path = Path(data_dir) / "processed" / "irregular-grains" / "runs.csv"
-    if not path.exists():
-        return "The irregular grains (preset `irregular-grains`) have no finished runs yet.\n"
-    table = reading_table(data_dir, "irregular-grains", "letter")
+    """H10: the chosen factor with the vertex phase, and the factor, drawn per grain, beside the chosen grain."""
+    rows = campaign_rows(data_dir, "irregular-grains") if (Path(data_dir) / "processed" / "irregular-grains"
+                                                             / "runs.csv").exists() else []
+    c = choice["choice"]
+    chosen = next(e for e in choice["band"] if e["elliptic_factor"] == c["elliptic_factor"])
     regular = choice["regular"]
-    lines = ["| bed | runs fitted | A | B | A / A_regular |", "|---|---|---|---|---|"]
-    for name, entry in table.items():
-        if entry["A"] is None:
+    lines = ["| bed | runs fitted | A | B | A / A_regular | v_rolling / v_sliding | flow-rate excess (max) | I_w |",
+             "|---|---|---|---|---|---|---|---|",
+             f"| one pentagon, vertex 0 on the major axis | {chosen['n_points']} | " + " | ".join(_fit_cells(chosen))
+             + f" | {number(chosen['ratio'])} {interval(chosen['ratio_ci'])} | " + " | ".join(_claims_cells(c["claims"])) + " |"]
+    for label, member in IRREGULAR_BEDS:
+        fit = letter_fit(data_dir, "irregular-grains", [row for row in rows if member(row["name"])])
+        if fit["A"] is None:
+            lines.append(f"| {label} | {fit['n_points']} | no law yet (fewer than 3 runs) | | | | | |")
             continue
-        ratio = entry["A"] / regular["A"]
-        ratio_ci = ratio_interval(entry["A"], entry["A_ci"], regular["A"], regular["A_ci"])
-        lines.append(f"| {name} | {entry['n_points']} | " + " | ".join(_fit_cells(entry))
-                     + f" | {number(ratio)} {interval(ratio_ci)} |")
+        ratio_ci = ratio_interval(fit["A"], fit["A_ci"], regular["A"], regular["A_ci"])
+        lines.append(f"| {label} | {fit['n_points']} | " + " | ".join(_fit_cells(fit))
+                     + f" | {number(fit['A'] / regular['A'])} {interval(ratio_ci)} | " + " | ".join(_claims_cells(fit)) + " |")
     return "\n".join(lines) + "\n"
 
 
-def rolling_markdown(data_dir):
-    """H12: the rolling share under each reading of the letter's words, per preset and grain."""
-    rows = []
+def cost_markdown(data_dir):
+    """The wall hours of each part (sums of runs.csv's wall_seconds, on the machine of bench/RESULTS.md)."""
+    parts = (("the band and the full series", BAND_PRESET), ("the check at dt 0.01", "elliptic-factor-band-dt0.01"),
+             ("the irregular grains", "irregular-grains"))
+    cells = []
+    for label, preset in parts:
+        path = Path(data_dir) / "processed" / preset / "runs.csv"
+        rows = read_rows(path) if path.exists() else []
+        cells.append(f"{label} {number(sum(r['wall_seconds'] for r in rows) / 3600, 2)} core-hours ({len(rows)} runs)")
+    return "Cost: " + "; ".join(cells) + ".\n"
+
+
+def _cell_text(text):
+    """A description as a Markdown table cell: no pipes or angle brackets."""
+    return text.replace("<", "⟨").replace(">", "⟩").replace("|omega|", "abs(ω)").replace("omega", "ω")
+
+
+def rolling_markdown(data_dir, choice):
+    """H12: the rolling share under each reading of the letter's words, per grain and step (min–max over
+    the runs whose run files were read)."""
+    factor = choice["choice"]["elliptic_factor"]
+    groups = {}
     for preset in ROLLING_PRESETS:
         path = Path(data_dir) / "processed" / preset / "rolling_readings.json"
-        if path.exists():
-            for name, run in json.loads(path.read_text()).items():
-                rows.append((preset, name, run))
-    if not rows:
+        if not path.exists():
+            continue
+        step = "dt 0.01" if preset.endswith("dt0.01") else "dt 0.05"
+        for name, run in json.loads(path.read_text()).items():
+            if run["shape"] == "elongated" and run["elliptic_factor"] != factor:
+                continue
+            grain = "regular" if run["shape"] == "regular" else f"ef {number(factor, 4)}"
+            if preset == "irregular-grains":
+                grain += ", irregular"
+            groups.setdefault(f"{grain}, {step}", []).append(run)
+    if not groups:
         return "No rolling readings yet (`python -m granular_slip.analysis.rolling_readings PRESET`).\n"
-    lines = ["| reading | what | runs | v_rolling / v_sliding (min–max over runs) | runs below 0.1 |",
-             "|---|---|---|---|---|"]
+    labels = sorted(groups)
+    lines = ["| reading | " + " | ".join(f"{label} ({len(groups[label])} runs)" for label in labels) + " |",
+             "|---|" + "---|" * len(labels)]
     for key, what in ROLLING_READINGS.items():
-        ratios = [run["readings"][key]["ratio"] for _, _, run in rows if math.isfinite(run["readings"][key]["ratio"])]
-        lines.append(f"| `{key}` | {what} | {len(ratios)} | {number(min(ratios), 2)}–{number(max(ratios), 2)} | "
-                     f"{sum(r < 0.1 for r in ratios)} |")
-    return "\n".join(lines) + "\n"
+        cells = []
+        for label in labels:
+            ratios = [r["readings"][key]["ratio"] for r in groups[label] if math.isfinite(r["readings"][key]["ratio"])]
+            cells.append(f"{number(min(ratios), 2)}–{number(max(ratios), 2)}" if ratios else "n/a")
+        lines.append(f"| `{key}`: {_cell_text(what)} | " + " | ".join(cells) + " |")
+    below = sum(r["readings"][key]["ratio"] < 0.1 for runs in groups.values() for r in runs for key in ROLLING_READINGS)
+    return ("v_rolling / v_sliding, min–max over the runs, against the letter's < 0.1; readings below 0.1: "
+            f"{below}.\n\n" + "\n".join(lines) + "\n")
 
 
 def markdown(data_dir):
@@ -143,5 +188,6 @@ def markdown(data_dir):
         "## The choice\n", choice_markdown(choice),
         "## At the converged step\n", check_markdown(choice),
         "## Irregular grains\n", irregular_markdown(data_dir, choice),
-        "## The rolling share\n", rolling_markdown(data_dir),
+        "## The rolling share\n", rolling_markdown(data_dir, choice),
+        cost_markdown(data_dir),
     ])

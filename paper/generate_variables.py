@@ -6,7 +6,8 @@ Markdown files the pages include.
 ``variables.json`` maps names to the strings the book shows (MyST substitutions, ``{{ name }}``);
 its ``raw`` entry holds the same quantities as numbers. Each page's part is a module of
 ``paper/pages/`` (the results page one per figure), the page 'What moves the slip law' is
-``paper/attribution_page.py``, the page 'Against LMGC90' ``paper/lmgc90_page.py``. The letter's own numbers are quoted once, in
+``paper/attribution_page.py``, the page 'Against LMGC90' ``paper/lmgc90_page.py``, the page 'The elongated grain'
+``paper/elongated_page.py``. The letter's own numbers are quoted once, in
 :data:`pages.shared.LETTER` and :data:`granular_slip.analysis.fit.LETTER_SLIP_LAWS`.
 """
 import json
@@ -18,6 +19,7 @@ from pages import (comparison, comparison_conventions, comparison_quick, continu
 from pages.shared import load_campaign
 
 import attribution_page  # paper/attribution_page.py: the page 'What moves the slip law'
+import elongated_page  # paper/elongated_page.py: the page 'The elongated grain'
 import lmgc90_page  # paper/lmgc90_page.py: the page 'Against LMGC90'
 import paths  # figures/paths.py, on the path through the pages package
 from granular_slip.io.atomic import atomic_write
@@ -56,6 +58,7 @@ def main():
             _write(paths.GENERATED / name, text)
     _write(paths.GENERATED / "attribution.md", attribution_page.markdown(paths.PROCESSED / "attribution"))
     _write(paths.GENERATED / "lmgc90.md", lmgc90_page.markdown(paths.LMGC90_RESULTS))
+    _write(paths.GENERATED / "elongated.md", elongated_page.markdown(paths.PROCESSED.parent))
     return 0
 
 

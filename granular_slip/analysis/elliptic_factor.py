@@ -29,7 +29,7 @@ from pathlib import Path
 from granular_slip.analysis.attribution import load_profiles
 from granular_slip.analysis.conventions import fit_convention
 from granular_slip.analysis.fit import (LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, campaign_rows,
-                                        partition_runs)
+                                        partition_runs, select_rows)
 from granular_slip.analysis.readings import reading_convention, reading_table
 from granular_slip.io.atomic import atomic_write
 
@@ -159,16 +159,41 @@ def step_check(at_letter_step, fine_regular, fine_elongated):
     return out
 
 
-def claims(data_dir, preset, elliptic_factor):
-    """The letter's other claims on the elongated runs of one factor of ``preset``, under the letter's
-    reading: the (min, max) over the runs of I_w at the wall, v_rolling / v_sliding and the flow-rate
-    excess over a Coulomb wall (:class:`~granular_slip.analysis.conventions.ConventionFit`)."""
-    rows = campaign_rows(data_dir, preset)
-    fitted, _ = partition_runs(rows, shape="elongated", elliptic_factor=elliptic_factor)
+def letter_fit(data_dir, preset, rows, *, n_bootstrap=2000):
+    """The slip law of ``rows`` of ``preset`` under the letter's reading, with the letter's other claims.
+
+    Parameters
+    ----------
+    data_dir : path
+        The repository's ``data/``.
+    preset : str
+        The campaign whose profiles the rows have.
+    rows : list of dict
+        runs.csv rows; those :func:`~granular_slip.analysis.fit.partition_runs` keeps are fitted.
+    n_bootstrap : int
+
+    Returns
+    -------
+    dict
+        ``n_points``, ``A``, ``A_ci``, ``B``, ``B_ci`` (None without a law), and the (min, max) over
+        the runs of ``inertial_number`` (I_w at the wall), ``rolling_over_sliding`` and
+        ``flow_rate_excess`` (over a Coulomb wall; :class:`~granular_slip.analysis.conventions.ConventionFit`).
+    """
+    fitted, _ = partition_runs(rows)
     fit = fit_convention(fitted, load_profiles(Path(data_dir) / "processed" / preset, fitted),
-                         reading_convention(data_dir, "letter"), n_bootstrap=0)
-    return {"inertial_number": list(fit.inertial_number), "rolling_over_sliding": list(fit.rolling_over_sliding),
+                         reading_convention(data_dir, "letter"), n_bootstrap=n_bootstrap)
+    found = math.isfinite(fit.A)
+    return {"n_points": fit.n_points, "A": fit.A if found else None, "A_ci": list(fit.A_ci) if found else None,
+            "B": fit.B if found else None, "B_ci": list(fit.B_ci) if found else None,
+            "inertial_number": list(fit.inertial_number), "rolling_over_sliding": list(fit.rolling_over_sliding),
             "flow_rate_excess": list(fit.flow_rate_excess)}
+
+
+def claims(data_dir, preset, elliptic_factor):
+    """The letter's other claims on the elongated runs of one factor of ``preset`` (:func:`letter_fit`)."""
+    rows = select_rows(campaign_rows(data_dir, preset), shape="elongated", elliptic_factor=elliptic_factor)
+    fit = letter_fit(data_dir, preset, rows, n_bootstrap=0)
+    return {key: fit[key] for key in ("inertial_number", "rolling_over_sliding", "flow_rate_excess")}
 
 
 def _fits(data_dir, preset):
