@@ -5,7 +5,7 @@ INSTALLED := $(VENV)/.installed
 BUILT := $(VENV)/.built
 SOURCES := $(shell find granular_slip -name '*.pyx' -o -name '*.pxd')
 
-.PHONY: test demo bench figures report campaign campaign-quick campaign-replicas hstop hstop-from-flow continuum clean
+.PHONY: test demo bench figures report campaign campaign-paper campaign-quick campaign-replicas hstop hstop-from-flow continuum clean
 
 $(INSTALLED): setup.py pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,9 +34,16 @@ figures: $(BUILT)
 report: $(BUILT)
 	$(PY) paper/build.py
 
-# the simulations behind data/ (hours: resumable, rerun to continue)
-# then the published slip-law fit of the campaign's runs (data/processed/<preset>/slip_law.json)
+# the letter's whole study under its conventions (hours: resumable, rerun to continue; the expected
+# cost is printed first), then its slip laws under the letter's and the package's readings
 campaign: $(BUILT)
+	$(VENV)/bin/granular-slip carry unpack letter
+	$(VENV)/bin/granular-slip campaign letter --jobs 2
+	$(VENV)/bin/granular-slip fit --preset letter --reading letter -o data/processed/letter/slip_law_letter.json
+	$(VENV)/bin/granular-slip fit --preset letter -o data/processed/letter/slip_law.json
+
+# the same study under the package's own numerics (data/processed/paper/)
+campaign-paper: $(BUILT)
 	$(VENV)/bin/granular-slip carry unpack paper
 	$(VENV)/bin/granular-slip campaign paper --jobs 2
 	$(VENV)/bin/granular-slip fit --preset paper -o data/processed/paper/slip_law.json
