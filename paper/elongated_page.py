@@ -127,6 +127,31 @@ def irregular_markdown(data_dir, choice):
     return "\n".join(lines) + "\n"
 
 
+def master_curve_markdown(data_dir, choice):
+    """H11: the letter's fit over all its simulations (theta, H, g, rho_p and the mu_pw series of the
+    ``letter`` campaign) against the fit of the mu_pw series alone, for the chosen grain."""
+    path = Path(data_dir) / "processed" / "letter" / "runs.csv"
+    if not path.exists():
+        return "The `letter` campaign has no finished runs yet.\n"
+    factor = choice["choice"]["elliptic_factor"]
+    rows = [row for row in campaign_rows(data_dir, "letter")
+            if row["shape"] == "elongated" and row["elliptic_factor"] == factor]
+    series = [row for row in rows if (row["angle_deg"], row["height"], row["gravity"], row["density"])
+              == (29.0, 30.0, 9.81, 1000.0)]
+    others = len(rows) - len(series)
+    lines = ["| fit | runs fitted | A | B | v_rolling / v_sliding | flow-rate excess (max) | I_w |",
+             "|---|---|---|---|---|---|---|"]
+    for label, chosen in (("the μ_pw series (θ 29°, H 30 d)", series),
+                          (f"every simulation of the campaign ({others} more: θ, H, g, ρ_p)", rows)):
+        fit = letter_fit(data_dir, "letter", chosen)
+        if fit["A"] is None:
+            lines.append(f"| {label} | {fit['n_points']} | no law | | | | |")
+            continue
+        lines.append(f"| {label} | {fit['n_points']} | " + " | ".join(_fit_cells(fit)) + " | "
+                     + " | ".join(_claims_cells(fit)) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def cost_markdown(data_dir):
     """The wall hours of each part (sums of runs.csv's wall_seconds, on the machine of bench/RESULTS.md)."""
     parts = (("the band and the full series", BAND_PRESET), ("the check at dt 0.01", "elliptic-factor-band-dt0.01"),
@@ -188,6 +213,7 @@ def markdown(data_dir):
         "## The choice\n", choice_markdown(choice),
         "## At the converged step\n", check_markdown(choice),
         "## Irregular grains\n", irregular_markdown(data_dir, choice),
+        "## The master curve of all the letter's simulations\n", master_curve_markdown(data_dir, choice),
         "## The rolling share\n", rolling_markdown(data_dir, choice),
         cost_markdown(data_dir),
     ])
