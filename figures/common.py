@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 import paths
 from granular_slip.analysis.scaling import diameter  # noqa: F401  (the figures' d of a run)
 from granular_slip.analysis.shear import free_surface
-from granular_slip.campaign import base_columns, read_rows
+from granular_slip.campaign import base_columns, preset_configs, read_rows
 from granular_slip.io.atomic import atomic_write
 
 matplotlib.rcParams.update(matplotlib.rc_params_from_file(str(paths.MATPLOTLIBRC), fail_on_error=True))
@@ -31,6 +31,9 @@ EXCLUDED_LINE = {"linestyle": "--", "linewidth": 0.7, "marker": "o", "markersize
                  "markeredgewidth": 0.4}
 #: Profile line of a steady, flowing run (in the run's colour).
 STEADY_LINE = {"marker": ".", "markersize": 2}
+#: The columns a variation of the base case changes, with their symbols and units in footers.
+VARIED_COLUMNS = {"mu_pw": ("μ_pw", ""), "angle_deg": ("θ", "°"), "height": ("H", " d"), "gravity": ("g", " m/s²"),
+                  "density": ("ρ_p", " kg/m³")}
 
 
 def runs():
@@ -48,6 +51,61 @@ def matching(rows, **values):
     def equal(a, b):
         return math.isclose(a, b, rel_tol=1e-9) if isinstance(a, float) and isinstance(b, float) else a == b
     return [row for row in rows if all(equal(row[key], value) for key, value in values.items())]
+
+
+def configured(**values):
+    """The preset's configurations (granular_slip.campaign.preset_configs) as the parameter columns of
+    runs.csv (name, shape, elliptic_factor and the :data:`VARIED_COLUMNS`), those whose columns equal every
+    given value (as `matching`)."""
+    columns = [{"name": name, "shape": c.particles.shape, "elliptic_factor": c.particles.elliptic_factor,
+                "mu_pw": c.base.friction, "angle_deg": c.chute.angle_deg, "height": c.chute.height,
+                "gravity": c.chute.gravity, "density": c.particles.density}
+               for name, c in preset_configs(paths.preset()).items()]
+    return matching(columns, **values)
+
+
+def not_run(rows, column, **values):
+    """The values of ``column`` (sorted, each once) of the preset's configurations whose columns equal
+    ``values`` and that have no row in ``rows`` yet."""
+    done = {row["name"] for row in rows}
+    return sorted({config[column] for config in configured(**values) if config["name"] not in done})
+
+
+def values_text(column, values):
+    """Values of a :data:`VARIED_COLUMNS` column as a footer names them, "θ = 26, 27°"."""
+    symbol, unit = VARIED_COLUMNS[column]
+    return f"{symbol} = {', '.join(f'{value:g}' for value in values)}{unit}"
+
+
+def variations_not_run(rows, columns):
+    """For each of ``columns`` (keys of :data:`VARIED_COLUMNS`), the values of the preset's variations of the
+    base case in that column alone that have no row in ``rows`` yet: ``{column: sorted values}``, the base
+    case itself counted in the mu_pw series only."""
+    case = base_case()
+    return {column: [value for value in not_run(rows, column, **{k: v for k, v in case.items() if k != column})
+                     if column == "mu_pw" or value != case[column]] for column in columns}
+
+
+def not_run_text(rows, columns):
+    """:func:`variations_not_run` as a footer names it, "θ = 26, 27°; H = 40 d" ('' when none)."""
+    return "; ".join(values_text(column, values) for column, values in variations_not_run(rows, columns).items()
+                     if values)
+
+
+def not_run_note(rows):
+    """What the footer says of the preset's configurations without a row in ``rows``: the base case's
+    variations in each column of :data:`VARIED_COLUMNS` not run yet, then the count of any others ('' when
+    every configuration has a row)."""
+    done = {row["name"] for row in rows}
+    missing = [config for config in configured() if config["name"] not in done]
+    if not missing:
+        return ""
+    case = base_case()
+    grain = "regular" if case["shape"] == "regular" else f"{case['shape']} ef {case['elliptic_factor']:g}"
+    others = len(missing) - sum(map(len, variations_not_run(rows, VARIED_COLUMNS).values()))
+    named = [f"the base case ({grain}) at {not_run_text(rows, VARIED_COLUMNS)}"] if others < len(missing) else []
+    named += [f"{others} runs of other grains"] if others else []
+    return f"{len(missing)} of {len(configured())} configured runs not run yet: " + "; ".join(named)
 
 
 def profiles(row):

@@ -10,6 +10,9 @@ In colour, where data/processed/hstop_launch30deg1s/ exists: the brackets of the
 protocol (each bed set flowing at 30 deg for 1 s, then lowered to theta), with its own fit (dashed).
 The footer counts, for each protocol, the bracket lower ends set by a bed still slowing when its
 observation ended (not firm: it might have settled into a slower flow).
+h_stop is measured under the package's numerics (granular_slip.analysis.hstop.HSTOP_BASE) whatever the
+preset the other figures show, and the footer says so: under the letter's conventions the solver
+tolerance decides the onset near the threshold (docs/studies/lmgc90-threshold.md).
 Also writes, for ParaView (figures/vtk_out.py), figures/out/vtk/fig1_hstop_shapes.vtu (the grain shape
 of every campaign preset, even without h_stop data), fig1_hstop_points.vtu (the brackets of both
 protocols) and fig1_hstop_trials.vtu (every trial).
@@ -23,8 +26,9 @@ import numpy as np
 import common
 import paths
 import vtk_out
-from granular_slip.analysis.hstop import fit_brackets, hstop_height, read_hstop
+from granular_slip.analysis.hstop import HSTOP_BASE, fit_brackets, hstop_height, read_hstop
 from granular_slip.campaign import PRESETS, preset_configs
+from granular_slip.config import RunConfig
 from granular_slip.geometry import elliptic_polygon
 
 STEM = "fig1_hstop"
@@ -67,12 +71,23 @@ def main():
     axis.set_ylim(0, 1.7 * max(t.height for p in points + from_flow for t in p.trials))
     axis.legend(loc="upper center", ncol=2, fontsize="x-small", columnspacing=0.8, handlelength=1.6)
     common.footer(figure, f"{len(points)} angles, {len(trials)} runs tilted from rest. Fits, {note}"
-                          f"{_not_firm_note('tilted from rest', bracketed)}")
+                          f"{_not_firm_note('tilted from rest', bracketed)}. {numerics_note()}")
     common.save(figure, STEM)
     protocols = {0: points, 1: from_flow}
     vtk_out.hstop_points(paths.VTK_OUT / f"{STEM}_points.vtu", protocols)
     vtk_out.hstop_trials(paths.VTK_OUT / f"{STEM}_trials.vtu", protocols)
     return 0
+
+
+def numerics_note():
+    """The footer's statement that h_stop is measured under the package's numerics (HSTOP_BASE), whatever
+    the preset the other figures show."""
+    config = RunConfig.from_dict(HSTOP_BASE)
+    p, s = config.particles, config.solver
+    return (f"The package's numerics, whatever the preset shown: {p.shape} ef {p.elliptic_factor:g}, "
+            f"dt sqrt(g/d) = {s.dt_scaled:g}, Gauss-Seidel to {s.tolerance:g} ('{s.criterion}'). Under the "
+            "letter's conventions h_stop has no counterpart: near the threshold the letter-era solver tolerance "
+            "decides the onset (docs/studies/lmgc90-threshold.md).")
 
 
 def campaign_shapes():

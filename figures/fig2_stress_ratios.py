@@ -4,8 +4,9 @@ Reads data/processed/<preset>/runs.csv and profiles/*.npz; writes
 figures/out/fig2_stress_ratios.png and .pdf. Panels: |sigma_xy / sigma_yy|,
 |mu*| = |tau / p|, sigma_xy / sigma_yx, sigma_yy / sigma_xx against y / d_p, for
 the runs of the preset's base case (shape, elliptic factor, H, g, rho_p) at
-mu_pw = 0.8. With compression positive and flow along +x, sigma_xy < 0: the
-first two are drawn as magnitudes, as in the letter. Dotted: tan theta
+mu_pw = 0.8, whichever of its inclinations have run (the footer names those that
+have not). With compression positive and flow along +x, sigma_xy < 0: the first
+two are drawn as magnitudes, as in the letter. Dotted: tan theta
 (first two panels) and 1 (last two). Shaded: plus or minus the profiles' batch-means
 error (<name>_sem, granular_slip.chute_run.summarize). Runs that are not steady
 and flowing are drawn grey and dashed. For ParaView (figures/vtk_out.py): each run's profiles as
@@ -73,8 +74,11 @@ def main():
         figure.suptitle("no runs of the base case yet")
     what = (f"mu_pw = {case['mu_pw']:g}, {case['shape']} ef {case['elliptic_factor']:g}, H = {case['height']:g} d, "
             f"{len(rows)} runs shown")
-    common.annotate(figure, common.runs(),
-                    what + (f", {missing} without profiles" if missing else "") + common.EXCLUDED_NOTE)
+    others = {key: value for key, value in case.items() if key != "angle_deg"}
+    not_run = common.not_run(common.runs(), "angle_deg", **others)
+    what += f", {missing} without profiles" if missing else ""
+    what += f"; the preset's {common.values_text('angle_deg', not_run)} not run yet" if not_run else ""
+    common.annotate(figure, common.runs(), what + common.EXCLUDED_NOTE)
     common.save(figure, STEM)
     vtk_out.profile_lines(paths.VTK_OUT / STEM, drawn)
     return 0

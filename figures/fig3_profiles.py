@@ -2,10 +2,11 @@
 
 Reads data/processed/<preset>/runs.csv and profiles/*.npz; writes
 figures/out/fig3_profiles.png and .pdf. Runs: the preset's base case (shape,
-elliptic factor, theta, H, g, rho_p), every mu_pw. Panels: (a) v_x / sqrt(g d)
-against y / d; (b) mean velocity <v_x> / sqrt(g d) against mu_pw (filled) and
-the mean velocity of the same profile without its slip, <v_x> Q_no-slip / Q
-(open), Q = integral of phi v_x dy, Q_no-slip = integral of phi (v_x - v_slip) dy;
+elliptic factor, theta, H, g, rho_p), every mu_pw that has run; the footer names the
+configured mu_pw and inclinations that have not. Panels: (a) v_x / sqrt(g d)
+against y / d; (b) mean velocity <v_x> / sqrt(g d) against mu_pw (filled) and the
+mean velocity of the same profile without its slip, <v_x> Q_no-slip / Q (open),
+Q = integral of phi v_x dy, Q_no-slip = integral of phi (v_x - v_slip) dy;
 (c) solid fraction; (d) rotation -omega sqrt(d / g) (clockwise positive, the
 sense of rolling down the slope). Runs that are not steady and flowing: grey,
 dashed, hollow. For ParaView (figures/vtk_out.py): each run's profiles as
@@ -63,6 +64,9 @@ def main():
         figure.legend(*velocity.get_legend_handles_labels(), loc="outside upper center", ncol=3)
     what = (rf"theta = {case['angle_deg']:g} deg, {case['shape']} ef {case['elliptic_factor']:g}, "
             f"H = {case['height']:g} d, {len(rows)} runs shown")
+    frictions, angles = common.not_run_text(all_rows, ("mu_pw",)), common.not_run_text(all_rows, ("angle_deg",))
+    what += f"; the preset's {frictions} not run yet" if frictions else ""
+    what += f"; other inclinations not run yet: {angles} (Fig. 2)" if angles else ""
     common.annotate(figure, all_rows, what + common.EXCLUDED_NOTE)
     common.save(figure, STEM)
     vtk_out.profile_lines(paths.VTK_OUT / STEM, drawn)

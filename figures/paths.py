@@ -1,8 +1,9 @@
 """Every path of the figures and the report, in one place.
 
 The campaign preset is chosen by the environment variable
-``GRANULAR_SLIP_PRESET``; without it, "paper" when its results exist
-(``data/processed/paper/runs.csv``), else "quick".
+``GRANULAR_SLIP_PRESET``; without it, the first of "letter" (the letter's study under
+the letter's conventions), "paper" (under the package's numerics) and "quick" whose
+results exist (``data/processed/<preset>/runs.csv``), else "quick".
 """
 import os
 from pathlib import Path
@@ -35,12 +36,23 @@ FIGURE_SCRIPTS = ("fig1_hstop.py", "fig2_stress_ratios.py", "fig3_profiles.py", 
                   "cost_scaling.py", "scaling_collapse.py", "contact_stress_probe.py", "base_case_flowing.py", "continuum.py")
 
 
+#: The presets shown without GRANULAR_SLIP_PRESET, the first whose runs.csv exists.
+DEFAULT_PRESETS = ("letter", "paper", "quick")
+
+
 def preset():
-    """The campaign preset the figures and the report show."""
+    """The campaign preset the figures and the report show.
+
+    Returns
+    -------
+    str
+        ``GRANULAR_SLIP_PRESET`` when it is set; else the first of :data:`DEFAULT_PRESETS`
+        with a ``data/processed/<preset>/runs.csv``, "quick" when none has one.
+    """
     chosen = os.environ.get("GRANULAR_SLIP_PRESET")
     if chosen:
         return chosen
-    return "paper" if (PROCESSED / "paper" / "runs.csv").exists() else "quick"
+    return next((name for name in DEFAULT_PRESETS if (PROCESSED / name / "runs.csv").exists()), DEFAULT_PRESETS[-1])
 
 
 def processed(name=None):

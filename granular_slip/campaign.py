@@ -612,12 +612,13 @@ def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_ext
 
 
 def _record(out_dir, name, config, summary, velocity_drift_bound):
-    """Add a finished run's row to runs.csv (merged with rows other processes wrote) and its profiles."""
+    """Add a finished run's profiles and then its row to runs.csv (merged with rows other processes
+    wrote): a reader of runs.csv finds every row's profiles."""
+    write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
     with exclusive(out_dir / "runs.csv.lock", wait=True):
         rows = {row["name"]: row for row in read_rows(out_dir / "runs.csv")}
         rows[name] = processed_row(name, config, summary, velocity_drift_bound=velocity_drift_bound)
         write_rows(out_dir / "runs.csv", rows.values())
-    write_profiles(out_dir / "profiles" / f"{name}.npz", summary["_profile_arrays"])
 
 
 def _record_failure(out_dir, name, config, message):
@@ -663,12 +664,12 @@ def adopt_shared_runs(preset, configs, root):
             if not (row["steady"] or not row["flowing"] or extensions >= spec.max_extensions):
                 continue
             (out_dir / "profiles").mkdir(parents=True, exist_ok=True)
+            with atomic_write(out_dir / "profiles" / f"{name}.npz") as temporary:
+                temporary.write_bytes(profile.read_bytes())
             with exclusive(out_dir / "runs.csv.lock", wait=True):
                 rows = {r["name"]: r for r in read_rows(out_dir / "runs.csv")}
                 rows[name] = {**row, "name": name}
                 write_rows(out_dir / "runs.csv", rows.values())
-            with atomic_write(out_dir / "profiles" / f"{name}.npz") as temporary:
-                temporary.write_bytes(profile.read_bytes())
             adopted[name] = other.name
             del wanted[row["run_id"]]
     return adopted

@@ -1,5 +1,8 @@
 """The page 'The letter against us' (paper/comparison.md): the table letter against ours
-(table.md), the verdicts on the letter's claims, the cell check and the campaign's cost."""
+(table.md), the verdicts on the letter's claims, the cell check (of preset 'paper'), the LMGC90
+conventions the preset takes, its runaway bound and the campaign's cost."""
+import inspect
+
 import numpy as np
 
 import paths
@@ -7,10 +10,12 @@ from formatting import NOT_AVAILABLE, interval, number, percent
 from granular_slip.analysis.fit import partition_runs
 from granular_slip.analysis.scaling import diameter, scaling_family
 from granular_slip.analysis.shear import SURFACE_BAND, WALL_BAND, shear_rate_exponent
-from granular_slip.campaign import base_columns, read_rows
+from granular_slip.campaign import PRESETS, base_columns, read_rows
+from granular_slip.config import RunConfig
+from granular_slip.simulation import Simulation
 
 from .fig3_profiles import flow_excess, rolling_ratios
-from .fig4_master_curve import inertial_numbers
+from .fig4_master_curve import LETTER_READING, inertial_numbers
 from .shared import LETTER, SHAPES
 
 
@@ -24,6 +29,10 @@ def variables(campaign):
     out["shear_exponent_range"] = interval((min(exponents), max(exponents)) if exponents else None, 2)
     out["shear_wall_band"], out["shear_surface_band"] = number(WALL_BAND), number(SURFACE_BAND)
     out.update(_claim_verdicts(steady))
+    out["engine_conventions"] = _engine_conventions(campaign.preset)
+    bound = RunConfig.from_dict(PRESETS[campaign.preset].base).solver.max_displacement
+    out["runaway_bound"] = number(inspect.signature(Simulation).parameters["max_displacement"].default
+                                  if bound is None else bound)
     hours = sum(row["wall_seconds"] for row in rows) / 3600
     out["wall_hours"] = number(hours, 2)
     out["wall_minutes_per_run"] = number(60 * hours / len(rows) if rows else None, 2)
@@ -67,6 +76,21 @@ def _cell_check_variables():
             "check_velocity_small": number(small["mean_velocity"]), "check_velocity_large": number(large["mean_velocity"])}
 
 
+def _engine_conventions(preset):
+    """A sentence on which of LMGC90's conventions the preset's numerics take (contact configuration,
+    face gaps, convergence criterion)."""
+    solver = RunConfig.from_dict(PRESETS[preset].base).solver
+    taken = [name for name, value, lmgc90 in (("contact configuration", solver.contact_configuration, "predicted"),
+                                             ("face gaps", solver.face_gap, "vertex"),
+                                             ("convergence criterion ('QM/16')", solver.criterion, "qm16"))
+             if value == lmgc90]
+    if not taken:
+        return (f"Preset '{preset}' keeps the package's own contact configuration (contacts at the step's start), "
+                "face gaps and convergence criterion.")
+    listed = taken[0] if len(taken) == 1 else ", ".join(taken[:-1]) + " and " + taken[-1]
+    return f"Preset '{preset}' takes LMGC90's {listed} (`docs/studies/lmgc90-conventions.md`)."
+
+
 def _claim_verdicts(steady):
     """Sentences saying whether the rolling, flow-rate and regime claims hold in our runs."""
     rolling = rolling_ratios(steady)
@@ -92,14 +116,19 @@ def _claim_verdicts(steady):
 
 def table_markdown(v):
     """The table letter vs ours, in MyST markdown."""
-    def fit(shape):
-        fitted = v[f"A_{shape}"] != NOT_AVAILABLE
-        return v[f"fit_{shape}"] + (f"; {v[f'n_fit_{shape}']} runs" if fitted else "")
+    def fit(shape, reading=""):
+        fitted = v[f"A_{shape}{reading}"] != NOT_AVAILABLE
+        return v[f"fit_{shape}{reading}"] + (f"; {v[f'n_fit_{shape}{reading}']} runs" if fitted else "")
 
     rows = [
-        ("A, B, elongated pentagons", f"A = {v['letter_A_elongated']}, B = {v['letter_B_elongated']}",
-         fit("elongated")),
-        ("A, B, regular pentagons", f"A = {v['letter_A_regular']}, B = {v['letter_B_regular']}", fit("regular")),
+        ("A, B, elongated pentagons, the letter's reading", f"A = {v['letter_A_elongated']}, B = {v['letter_B_elongated']}",
+         fit("elongated", LETTER_READING)),
+        ("A, B, regular pentagons, the letter's reading", f"A = {v['letter_A_regular']}, B = {v['letter_B_regular']}",
+         fit("regular", LETTER_READING)),
+        ("A, B, elongated pentagons, the package's reading", f"A = {v['letter_A_elongated']}, "
+         f"B = {v['letter_B_elongated']}", fit("elongated")),
+        ("A, B, regular pentagons, the package's reading", f"A = {v['letter_A_regular']}, B = {v['letter_B_regular']}",
+         fit("regular")),
         ("flow rate over Coulomb sliding, max Q/Q<sub>no-slip</sub> − 1", f"up to {v['letter_flow_excess']}",
          f"elongated {v['flow_excess_elongated']}, regular {v['flow_excess_regular']}"),
         ("v<sub>rolling</sub> / v<sub>sliding</sub>", f"< {v['letter_rolling_ratio']}",

@@ -6,8 +6,9 @@ import math
 import numpy as np
 
 import paths
-from formatting import NOT_AVAILABLE, interval, number
-from granular_slip.analysis.fit import LETTER_SLIP_LAWS, fit_slip_law, partition_runs, reduced_chi_square, wall_ratio
+from formatting import NOT_AVAILABLE, interval, number, percent
+from granular_slip.analysis.fit import (LETTER_SLIP_LAWS, LETTER_TOLERANCE_A, LETTER_TOLERANCE_B, fit_slip_law,
+                                        letter_agreement, partition_runs, reduced_chi_square, wall_ratio)
 from granular_slip.analysis.scaling import diameter
 from granular_slip.analysis.shear import SHEAR_RATE_DEFINITIONS, wall_shear_rates
 from granular_slip.sampling import SHEAR_RATE_BAND
@@ -27,12 +28,14 @@ def files(campaign, strings):
 
 def shear_definitions_markdown(rows, base_factor):
     """A and B of each shape's fitted runs under each definition of the wall shear rate
-    (:func:`granular_slip.analysis.shear.wall_shear_rates`), from their committed profiles."""
+    (:func:`granular_slip.analysis.shear.wall_shear_rates`), from their committed profiles, and
+    under which of them the letter's law is reproduced (:func:`granular_slip.analysis.fit.letter_agreement`)."""
     names = [*SHEAR_RATE_DEFINITIONS, "depth average"]
     bands = {name: f"slab centres in [{number(low)} d, {number(high)} d]" for name, (low, high)
              in SHEAR_RATE_DEFINITIONS.items()}
     bands["depth average"] = "(v<sub>x</sub>(h) − v<sub>slip</sub>)/h, h the free surface"
     lines = ["| shape | γ̇<sub>w</sub> | definition | runs | A | B | median γ̇<sub>w</sub> / ours |", "|" + "---|" * 7]
+    reproduced = []
     for shape, factor in (("elongated", base_factor), ("regular", 1.0)):
         fitted = [row for row in partition_runs(rows, shape=shape, elliptic_factor=factor)[0]
                   if paths.profile_npz(row["name"]).exists()]
@@ -49,11 +52,16 @@ def shear_definitions_markdown(rows, base_factor):
             fit = fit_slip_law(ratios, slips)
             relative = np.median([rate[name] / row["gamma_dot_wall"] for row, rate in zip(fitted, rates)])
             label = f"{name} (ours)" if SHEAR_RATE_DEFINITIONS.get(name) == SHEAR_RATE_BAND else name
+            if letter_agreement(shape, fit.A, fit.B)["reproduced"]:
+                reproduced.append(f"{shape}, {name}")
             lines.append(f"| {shape} | {label} | {bands[name]} | {len(fitted)} | {number(fit.A)} {interval(fit.A_ci)} "
                          f"| {number(fit.B)} {interval(fit.B_ci)} | {number(relative)} |")
     if len(lines) == 2:
         return "```{note}\nNo shape has three fitted runs with profiles.\n```\n"
-    return "\n".join(lines) + "\n\nLayer k is the slab between (k − 1) d and k d above the base.\n"
+    verdict = (f"The letter's law (A within {percent(LETTER_TOLERANCE_A)}, B within {LETTER_TOLERANCE_B:g}) is "
+               + (f"reproduced under: {'; '.join(reproduced)}." if reproduced else
+                  "reproduced under none of these definitions: the choice moves A and B, but not to the letter's."))
+    return ("\n".join(lines) + "\n\nLayer k is the slab between (k − 1) d and k d above the base. " + verdict + "\n")
 
 
 def estimators_markdown(rows, base_factor):

@@ -1,5 +1,5 @@
 """Fig. 2 of the page 'Results, figure by figure' (paper/results.md): the stress ratios near the
-wall, the momentum balance, and the sampling error of the profile stresses."""
+wall, the momentum balance, the sampling error of the profile stresses, and the inclinations drawn."""
 import numpy as np
 
 import common
@@ -21,7 +21,17 @@ def variables(campaign):
         out[f"{name}_range"] = interval((min(values), max(values)) if values else None)
         raw[name] = values
     out.update(_profile_error_variables(campaign.rows))
+    out.update(_angle_variables(campaign.rows, campaign.base))
     return out, raw
+
+
+def _angle_variables(rows, base):
+    """The inclinations of Fig. 2's runs (the base case but θ) that have run and those that have not."""
+    others = {key: value for key, value in base.items() if key != "angle_deg"}
+    run = sorted({row["angle_deg"] for row in common.matching(rows, **others)})
+    not_run = common.not_run(rows, "angle_deg", **others)
+    return {"angles_run": common.values_text("angle_deg", run) if run else "none",
+            "angles_not_run": common.values_text("angle_deg", not_run) if not_run else "none"}
 
 
 def files(campaign, strings):

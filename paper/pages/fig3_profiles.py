@@ -42,7 +42,7 @@ def _rolling_by_grain(steady):
     groups = {}
     for row in steady:
         if row["v_sliding"] != 0:
-            key = "regular" if row["shape"] == "regular" else f"elliptic factor {number(row['elliptic_factor'])}"
+            key = "regular" if row["shape"] == "regular" else f"elliptic factor {number(row['elliptic_factor'], 4)}"
             groups.setdefault(key, []).append(abs(row["v_rolling"] / row["v_sliding"]))
     if not groups:
         return ""

@@ -1,6 +1,6 @@
 """Fig. 4 of the page 'Results, figure by figure' (paper/results.md): the slip law of each shape
-against the letter's, the wall inertial numbers, the base contacts at the Coulomb limit, and the
-errors of the slip numbers."""
+against the letter's, under the letter's reading and the package's, the wall inertial numbers, the
+base contacts at the Coulomb limit, and the errors of the slip numbers."""
 import math
 
 import numpy as np
@@ -17,10 +17,17 @@ def inertial_numbers(steady):
     return [row["inertial_number_wall"] for row in steady if math.isfinite(row["inertial_number_wall"])]
 
 
+#: The suffix of the letter's reading's substitutions (``fit_elongated_letter_reading``, ...).
+LETTER_READING = "_letter_reading"
+
+
 def variables(campaign):
-    out = {}
+    out = {"reading_label_letter": campaign.letter_label}
     for shape in SHAPES:
-        out.update(_fit_variables(campaign.table, shape))
+        letter_A, letter_B = LETTER_SLIP_LAWS[shape]
+        out.update({f"letter_A_{shape}": number(letter_A), f"letter_B_{shape}": number(letter_B)})
+        out.update(_fit_variables(campaign.table, shape, "", "the package's reading"))
+        out.update(_fit_variables(campaign.letter_table or {}, shape, LETTER_READING, "the letter's reading"))
     inertial = inertial_numbers(campaign.steady)
     out["inertial_min"] = number(min(inertial, default=None), 2)
     out["inertial_max"] = number(max(inertial, default=None), 2)
@@ -29,7 +36,7 @@ def variables(campaign):
               if math.isfinite(row.get("slip_number_sem", math.nan)) and row["slip_number"] > 0]
     out["slip_error_median"] = percent(float(np.median(errors)) if errors else None)
     out["slip_error_range"] = (f"{percent(min(errors))} – {percent(max(errors))}" if errors else NOT_AVAILABLE)
-    return out, {"fits": campaign.table}
+    return out, {"fits": campaign.table, "fits" + LETTER_READING: campaign.letter_table}
 
 
 def files(campaign, strings):
@@ -55,25 +62,24 @@ def _coulomb_limit_variables(steady):
             "sliding_minus_ratio_range": f"[{min(offsets):+.2f}, {max(offsets):+.2f}]"}
 
 
-def _fit_variables(table, shape):
-    """Strings of our fit of one shape, and a sentence comparing it with the letter's."""
+def _fit_variables(table, shape, suffix, reading):
+    """Strings of the fit of one shape under one reading (named with ``suffix``), and a sentence
+    comparing it with the letter's law."""
     letter_A, letter_B = LETTER_SLIP_LAWS[shape]
     entry = table.get(shape)
-    out = {f"letter_A_{shape}": number(letter_A), f"letter_B_{shape}": number(letter_B),
-           f"n_fit_{shape}": str(entry["n_points"]) if entry else "0",
-           f"n_excluded_{shape}": str(entry["n_excluded"]) if entry else "0"}
+    n_fit, n_excluded = (str(entry["n_points"]), str(entry["n_excluded"])) if entry else ("0", "0")
+    out = {f"n_fit_{shape}{suffix}": n_fit, f"n_excluded_{shape}{suffix}": n_excluded}
     if entry is None or entry["A"] is None:
-        out.update({f"A_{shape}": NOT_AVAILABLE, f"B_{shape}": NOT_AVAILABLE, f"A_ci_{shape}": "",
-                    f"B_ci_{shape}": "", f"chi2_{shape}": NOT_AVAILABLE,
-                    f"fit_{shape}": f"no fit ({out[f'n_fit_{shape}']} steady, flowing runs; {MIN_FIT_POINTS} needed)",
-                    f"verdict_{shape}": f"With {out[f'n_fit_{shape}']} steady, flowing runs of {shape} pentagons "
-                                        f"({MIN_FIT_POINTS} are needed) there is no fit to compare with the "
-                                        "letter's."})
+        out.update({f"A_{shape}{suffix}": NOT_AVAILABLE, f"B_{shape}{suffix}": NOT_AVAILABLE,
+                    f"A_ci_{shape}{suffix}": "", f"B_ci_{shape}{suffix}": "", f"chi2_{shape}{suffix}": NOT_AVAILABLE,
+                    f"fit_{shape}{suffix}": f"no fit ({n_fit} steady, flowing runs; {MIN_FIT_POINTS} needed)",
+                    f"verdict_{shape}{suffix}": f"Under {reading}, with {n_fit} fitted runs of {shape} pentagons "
+                                                f"({MIN_FIT_POINTS} are needed) there is no fit to compare with the "
+                                                "letter's."})
         return out
-    out.update({f"A_{shape}": number(entry["A"]), f"B_{shape}": number(entry["B"]),
-                f"A_ci_{shape}": interval(entry["A_ci"]), f"B_ci_{shape}": interval(entry["B_ci"])})
-    out[f"fit_{shape}"] = (f"A = {out[f'A_{shape}']} {out[f'A_ci_{shape}']}, "
-                           f"B = {out[f'B_{shape}']} {out[f'B_ci_{shape}']}")
+    A, B, A_ci, B_ci = number(entry["A"]), number(entry["B"]), interval(entry["A_ci"]), interval(entry["B_ci"])
+    out.update({f"A_{shape}{suffix}": A, f"B_{shape}{suffix}": B, f"A_ci_{shape}{suffix}": A_ci,
+                f"B_ci_{shape}{suffix}": B_ci, f"fit_{shape}{suffix}": f"A = {A} {A_ci}, B = {B} {B_ci}"})
     inside = [name for name, value, (low, high) in (("A", letter_A, entry["A_ci"]), ("B", letter_B, entry["B_ci"]))
               if low <= value <= high]
     outside = [name for name in ("A", "B") if name not in inside]
@@ -88,8 +94,8 @@ def _fit_variables(table, shape):
     aim = (f"A is {agreement['A_difference']:+.0%} from the letter's and B {agreement['B_difference']:+.2f} "
            f"(aim: within {percent(LETTER_TOLERANCE_A)} and {LETTER_TOLERANCE_B:g}), so the letter's law is "
            + ("reproduced" if agreement["reproduced"] else "not reproduced"))
-    out[f"verdict_{shape}"] = (f"For {shape} pentagons ({out[f'n_fit_{shape}']} runs), " + "; ".join(parts)
-                               + f"; {aim}.")
-    out[f"reproduced_{shape}"] = "yes" if agreement["reproduced"] else "no"
-    out[f"chi2_{shape}"] = chi2_text(entry)
+    out[f"verdict_{shape}{suffix}"] = (f"Under {reading}, for {shape} pentagons ({n_fit} runs), " + "; ".join(parts)
+                                       + f"; {aim}.")
+    out[f"reproduced_{shape}{suffix}"] = "yes" if agreement["reproduced"] else "no"
+    out[f"chi2_{shape}{suffix}"] = chi2_text(entry)
     return out

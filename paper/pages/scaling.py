@@ -1,5 +1,6 @@
 """The section 'Gravity and density scaling' of the page 'Results, figure by figure'
 (paper/results.md): the runs at other g and ρ_p beside the base case (scaling.md)."""
+import common
 from formatting import number
 from granular_slip.analysis.fit import TRAJECTORY_COLUMNS
 from granular_slip.analysis.scaling import dimensionless_wall, scaling_family
@@ -17,8 +18,11 @@ def scaling_markdown(rows, base):
     """The runs at other g and rho_p beside the base case, in units of d, sqrt(d / g) and rho_p."""
     centre, others = scaling_family(rows, base)
     if centre is None or not others:
-        return ("```{note}\nNo g or ρ_p variation of the base case in this preset: the scaling is shown "
-                "when `data/processed/<preset>/runs.csv` holds the base case and one of them.\n```\n")
+        waiting = common.not_run_text(rows, ("gravity", "density"))
+        return ("```{note}\nNo g or ρ_p variation of the base case has run"
+                + (f" (configured, not run yet: {waiting})" if waiting else " in this preset")
+                + ": the scaling is shown when `data/processed/<preset>/runs.csv` holds the base case and one of "
+                "them.\n```\n")
     labels = {"slip_number": "v<sub>slip</sub>/(γ̇<sub>w</sub> d)", "v_slip": "v<sub>slip</sub>/√(gd)",
               "gamma_dot_wall": "γ̇<sub>w</sub>√(d/g)", "inertial_number_wall": "I<sub>w</sub>", "mu_w": "μ<sub>w</sub>",
               "pressure_wall": "σ<sub>w</sub>/(ρ<sub>p</sub> g d)"}

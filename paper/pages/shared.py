@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import paths
 from formatting import NOT_AVAILABLE, number, percent
 from granular_slip.analysis.fit import CONFIDENCE, FEW_POINTS, CHI2_QUANTILE, fit_table
+from granular_slip.analysis.conventions import Convention
+from granular_slip.analysis.readings import reading_convention, reading_table
 from granular_slip.campaign import base_columns, read_rows
 from granular_slip.sampling import WallSlip
 
@@ -46,13 +48,25 @@ class Campaign:
     base : dict
         The base case's columns (:func:`granular_slip.campaign.base_columns`).
     table : dict
-        The slip-law fits by shape (:func:`granular_slip.analysis.fit.fit_table`).
+        The slip-law fits by shape under the package's reading
+        (:func:`granular_slip.analysis.fit.fit_table`).
+    letter_table : dict or None
+        The same under the letter's reading (:func:`granular_slip.analysis.readings.reading_table`),
+        None when it cannot be read.
+    letter_convention : Convention or None
+        The letter's reading (:func:`granular_slip.analysis.readings.reading_convention`), None when it
+        cannot be read.
+    letter_label : str
+        The letter's reading (its convention's label), or why it cannot be read.
     """
     preset: str
     rows: list
     steady: list
     base: dict
     table: dict
+    letter_table: dict | None
+    letter_convention: Convention | None
+    letter_label: str
 
 
 def load_campaign():
@@ -60,8 +74,24 @@ def load_campaign():
     preset = paths.preset()
     rows = read_rows(paths.runs_csv())
     steady = [row for row in rows if row["steady"] is True and row["flowing"] is True]
+    letter_table, letter_convention, letter_label = _letter_reading(preset, rows)
     return Campaign(preset=preset, rows=rows, steady=steady, base=base_columns(preset),
-                    table=fit_table(paths.DATA, preset))
+                    table=fit_table(paths.DATA, preset), letter_table=letter_table,
+                    letter_convention=letter_convention, letter_label=letter_label)
+
+
+def _letter_reading(preset, rows):
+    """``(table, convention, label)`` of the letter's reading of the preset's runs (``rows``); ``(None,
+    convention, why)`` while a run's profiles are not written yet, ``(None, None, why)`` without a decision of
+    the reading."""
+    try:
+        convention = reading_convention(paths.DATA, "letter")
+    except ValueError as exc:
+        return None, None, f"not available ({exc})"
+    waiting = sum(not paths.profile_npz(row["name"]).exists() for row in rows)
+    if waiting:
+        return None, convention, f"not available: the profiles of {waiting} run(s) are not written yet"
+    return reading_table(paths.DATA, preset, "letter"), convention, convention.label
 
 
 def small_percent(value):

@@ -1,12 +1,13 @@
 """The section 'One master curve across θ, H, g and ρ_p?' of the page 'Results, figure by figure'
 (paper/results.md): each run of the base grain at another θ, H, g or ρ_p against the fit
-(variations.md), and the summary the comparison table gives of it."""
+(variations.md), the summary the comparison table gives of it, and the variations not run yet."""
 import math
 
 import numpy as np
 import scipy.stats
 
-from formatting import NOT_AVAILABLE, number
+import common
+from formatting import number
 from granular_slip.analysis.fit import normalized_residuals, partition_runs, slip_law, wall_ratio
 from granular_slip.campaign import run_label, run_order
 from granular_slip.chute_run import SLIP_BATCHES
@@ -15,7 +16,14 @@ from .shared import with_error
 
 
 def variables(campaign):
-    return _collapse_variables(campaign.rows, campaign.base, campaign.table), {}
+    out = _collapse_variables(campaign.rows, campaign.base, campaign.table)
+    out["variations_not_run"] = _not_run(campaign.rows)
+    return out, {}
+
+
+def _not_run(rows):
+    """The θ, H, g and ρ_p of the base case the preset configures that have not run, "θ = 26, 27°; H = 40 d"."""
+    return common.not_run_text(rows, ("angle_deg", "height", "gravity", "density")) or "none"
 
 
 def files(campaign, strings):
@@ -47,8 +55,10 @@ def _collapse_variables(rows, base, table):
     """The table row's summary of :func:`_master_curve_residuals`: the range, median and rms of the
     varied runs' residuals in standard errors, the largest named, beside the rms of the μ_pw series."""
     residuals = _master_curve_residuals(rows, base, table)
-    if residuals is None or not residuals[0]:
-        return {"collapse": NOT_AVAILABLE}
+    if residuals is None:
+        return {"collapse": "no fit of the base grain"}
+    if not residuals[0]:
+        return {"collapse": "no fitted run at another θ, H, g or ρ<sub>p</sub>"}
     varied, alone = residuals
     z, series = [value for _, _, value in varied], [value for _, _, value in alone]
     largest = max(varied, key=lambda item: abs(item[2]))[0]

@@ -59,9 +59,14 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     finally:
         sys.path.pop(0)
     from granular_slip.analysis.fit import fit_table, partition_runs, wall_ratio
+    from granular_slip.analysis.readings import reading_table
     from granular_slip.campaign import base_columns, preset_configs, read_rows, run_label
 
     table = fit_table(paths.DATA, paths.preset())
+    try:
+        letter_table = reading_table(paths.DATA, paths.preset(), "letter")
+    except ValueError:  # no decision of the letter's reading
+        letter_table = None
     assert variables["preset"] == paths.preset()
     assert variables["n_runs"] == str(len(read_rows(paths.runs_csv())))
     for page in sorted(html.rglob("*.html")):
@@ -85,6 +90,13 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
             assert f"{shape} {variables[f'chi2_{shape}']}" in pages["results"]
         assert variables[f"fit_{shape}"] in pages["comparison"]
         assert variables[f"verdict_{shape}"] in pages["comparison"]
+        # the letter's reading: the fits of granular-slip fit --reading letter, on both pages
+        entry = letter_table.get(shape) if letter_table is not None else None
+        if entry is not None and entry["A"] is not None:
+            assert variables[f"fit_{shape}_letter_reading"] == (f"A = {number(entry['A'])} {interval(entry['A_ci'])}, "
+                                                              f"B = {number(entry['B'])} {interval(entry['B_ci'])}")
+        assert variables[f"fit_{shape}_letter_reading"] in pages["results"]
+        assert variables[f"verdict_{shape}_letter_reading"] in pages["comparison"]
     assert f"{variables['n_runs']} finished runs of {variables['n_configurations']} configured" in pages["intro"]
     steady = [row for row in read_rows(paths.runs_csv()) if row["steady"] is True and row["flowing"] is True]
     with_profiles = [row for row in steady if paths.profile_npz(row["name"]).exists()]
@@ -93,6 +105,12 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     assert all(f"{run_label(row, base)} | {number(row['duration'])} |"
                in (ROOT / "paper" / "_generated" / "runs.md").read_text() for row in read_rows(paths.runs_csv()))
     assert all(run_label(row, base) in pages["runs"] for row in read_rows(paths.runs_csv()))
+    done = {row["name"] for row in read_rows(paths.runs_csv())}  # the configured runs without a row, counted
+    missing = [name for name in preset_configs(paths.preset()) if name not in done]
+    assert variables["runs_not_run"] in pages["runs"]
+    assert variables["runs_not_run"].startswith(
+        f"{len(missing)} of {len(preset_configs(paths.preset()))} configured runs not run yet" if missing
+        else "every configured run has run")
     failures = read_rows(paths.processed() / "failures.csv")
     assert variables["n_failed"] == str(len(failures))
     assert all(row["name"] in pages["comparison"] and row["reason"] in pages["comparison"] for row in failures)
@@ -110,7 +128,7 @@ def test_report_builds_with_the_numbers_of_data(tmp_path):
     base_factor = table["elongated"]["elliptic_factor"] if "elongated" in table else None
     if base_factor is not None and table["elongated"]["A"] is not None:
         entry = table["elongated"]
-        row = (f"| {number(base_factor)} | {entry['n_points']} | "
+        row = (f"| {number(base_factor, 4)} | {entry['n_points']} | "  # 1.175 is not 1.18
                f"{number(entry['A'])} {interval(entry['A_ci'])} |")
         assert row in (ROOT / "paper" / "_generated" / "elliptic_factors.md").read_text()
         assert f"{number(entry['A'])} {interval(entry['A_ci'])}" in pages["method"]
