@@ -116,6 +116,7 @@ def irregular_markdown(data_dir, choice):
              "|---|---|---|---|---|---|---|---|",
              f"| one pentagon, vertex 0 on the major axis | {chosen['n_points']} | " + " | ".join(_fit_cells(chosen))
              + f" | {number(chosen['ratio'])} {interval(chosen['ratio_ci'])} | " + " | ".join(_claims_cells(c["claims"])) + " |"]
+    verdicts = []
     for label, member in IRREGULAR_BEDS:
         fit = letter_fit(data_dir, "irregular-grains", [row for row in rows if member(row["name"])])
         if fit["A"] is None:
@@ -124,7 +125,9 @@ def irregular_markdown(data_dir, choice):
         ratio_ci = ratio_interval(fit["A"], fit["A_ci"], regular["A"], regular["A_ci"])
         lines.append(f"| {label} | {fit['n_points']} | " + " | ".join(_fit_cells(fit))
                      + f" | {number(fit['A'] / regular['A'])} {interval(ratio_ci)} | " + " | ".join(_claims_cells(fit)) + " |")
-    return "\n".join(lines) + "\n"
+        matters = not ratio_ci[0] <= chosen["ratio"] <= ratio_ci[1] or abs(fit["B"] - chosen["B"]) > 0.05
+        verdicts.append(f"{label}: irregularity {'matters' if matters else 'does not matter'} by the rule")
+    return "\n".join(lines) + "\n" + ("\n" + "; ".join(verdicts) + ".\n" if verdicts else "")
 
 
 def master_curve_markdown(data_dir, choice):
