@@ -71,11 +71,14 @@ def choice_markdown(choice):
     return "\n".join(lines) + "\n"
 
 
-def check_markdown(choice):
+def check_markdown(choice, data_dir):
     """The chosen grain at dt sqrt(g/d) = 0.01."""
     check = choice["check"]
     if check["state"] == "not run":
-        return "The check at dt √(g/d) = 0.01 has no finished runs yet (preset `elliptic-factor-band-dt0.01`).\n"
+        path = Path(data_dir) / "processed" / "elliptic-factor-band-dt0.01" / "runs.csv"
+        done = len(read_rows(path)) if path.exists() else 0
+        return (f"The check at dt √(g/d) = 0.01 (preset `elliptic-factor-band-dt0.01`) has {done} of its 8 runs: "
+                "no law of the chosen grain yet (a fit needs three).\n")
     lines = ["| dt √(g/d) | grain | runs fitted | A | B |", "|---|---|---|---|---|"]
     c = choice["choice"]
     entry = next(e for e in choice["band"] if e["elliptic_factor"] == c["elliptic_factor"])
@@ -214,7 +217,7 @@ def markdown(data_dir):
     return "\n".join([
         "## The band\n", band_markdown(choice),
         "## The choice\n", choice_markdown(choice),
-        "## At the converged step\n", check_markdown(choice),
+        "## At the converged step\n", check_markdown(choice, data_dir),
         "## Irregular grains\n", irregular_markdown(data_dir, choice),
         "## The master curve of all the letter's simulations\n", master_curve_markdown(data_dir, choice),
         "## The rolling share\n", rolling_markdown(data_dir, choice),
