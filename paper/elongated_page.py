@@ -10,7 +10,8 @@ import math
 from pathlib import Path
 
 from formatting import interval, number, percent
-from granular_slip.analysis.elliptic_factor import BAND_PRESET, CHOICE, TARGET_RATIO, letter_fit, ratio_interval
+from granular_slip.analysis.elliptic_factor import (BAND_PRESET, CHECK_TOLERANCE_A, CHOICE, TARGET_RATIO, letter_fit,
+                                                    ratio_interval)
 from granular_slip.analysis.fit import LETTER_SLIP_LAWS, campaign_rows, letter_agreement
 from granular_slip.campaign import read_rows
 from granular_slip.analysis.rolling_readings import ROLLING_READINGS
@@ -85,17 +86,21 @@ def check_markdown(choice, data_dir):
     lines.append(f"| 0.05 | ef {number(c['elliptic_factor'], 4)} | {entry['n_points']} | " + " | ".join(_fit_cells(entry)) + " |")
     lines.append(f"| 0.01 | ef {number(c['elliptic_factor'], 4)} | {check['elongated']['n_points']} | "
                  + " | ".join(_fit_cells(check["elongated"])) + " |")
-    if "regular" in check:
-        lines.append(f"| 0.05 | regular | {choice['regular']['n_points']} | " + " | ".join(_fit_cells(choice["regular"])) + " |")
-        lines.append(f"| 0.01 | regular | {check['regular']['n_points']} | " + " | ".join(_fit_cells(check["regular"])) + " |")
-        verdict = (f"The ratio at dt 0.01 is {number(check['ratio'])} {interval(check['ratio_ci'])}, "
-                   f"{percent(check['ratio_change'])} from the ratio at 0.05; B moves by {number(check['B_change'], 2)}.")
-    else:
-        verdict = (f"Without the regular law at dt 0.01 ({check['state']}), A of the grain moves by "
-                   f"{percent(check['A_change'])} and B by {number(check['B_change'], 2)}.")
-    held = "The choice holds at the converged step." if check["holds"] else (
-        "The choice rests on the letter-era step: at dt 0.01 it moves beyond the letter's tolerance.")
-    return "\n".join(lines) + "\n\n" + verdict + " " + held + "\n"
+    if "regular" not in check:
+        return "\n".join(lines) + (f"\n\nWithout the regular law at dt 0.01 ({check['state']}), A of the grain moves by "
+                                    f"{percent(check['A_change'])} and B by {number(check['B_change'], 2)}.\n")
+    lines.append(f"| 0.05 | regular | {choice['regular']['n_points']} | " + " | ".join(_fit_cells(choice["regular"])) + " |")
+    lines.append(f"| 0.01 | regular | {check['regular']['n_points']} | " + " | ".join(_fit_cells(check["regular"])) + " |")
+    ratio_holds = abs(check["ratio_change"]) <= CHECK_TOLERANCE_A or (
+        check["ratio_ci"][0] <= c["ratio"] <= check["ratio_ci"][1])
+    regular_b = check["regular"]["B"] - choice["regular"]["B"]
+    verdict = (f"The ratio at dt 0.01 is {number(check['ratio'])} {interval(check['ratio_ci'])}, "
+               f"{percent(check['ratio_change'])} from the ratio at 0.05: the factor "
+               + ("holds" if ratio_holds else "does not hold") + " at the converged step. B moves by "
+               f"{number(check['B_change'], 2)} (the regular pentagons' by {number(regular_b, 2)}): ")
+    verdict += ("within the letter's 0.05, so the law holds at the converged step." if check["holds"] else
+                "beyond the letter's 0.05, so the letter's exponents hold at the letter-era step only.")
+    return "\n".join(lines) + "\n\n" + verdict + "\n"
 
 
 #: The beds of the irregular grains: (label, whether a run belongs to it by its name).
