@@ -330,6 +330,8 @@ PRESETS["irregular-grains"] = Preset(
 #: The elongated grain of the letter under the rules' choices: vertex 0 on the major axis, the
 #: chosen elliptic factor.
 LETTER_GRAIN = {"shape": "elongated", "elliptic_factor": CHOSEN_ELLIPTIC_FACTOR, "vertex_axis": "major"}
+#: The letter's two grains as [particles] variations: the chosen elongated one and the regular pentagon.
+LETTER_GRAINS = (LETTER_GRAIN, {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None})
 #: The base case of ``letter``: the conventions of ``letter-vertex-gaps`` with the chosen grain.
 LETTER_BASE = _merge(PRESETS["letter-vertex-gaps"].base, {"particles": LETTER_GRAIN})
 
@@ -337,8 +339,7 @@ LETTER_BASE = _merge(PRESETS["letter-vertex-gaps"].base, {"particles": LETTER_GR
 def _letter_variations():
     """The paper campaign's configurations with the chosen grain: both shapes' mu_pw series and the
     theta, H, g and rho_p variations of the base case."""
-    regular = {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None}
-    runs = [{"particles": grain, "base": {"friction": m}} for grain in (LETTER_GRAIN, regular) for m in PAPER_MU_PW]
+    runs = [{"particles": grain, "base": {"friction": m}} for grain in LETTER_GRAINS for m in PAPER_MU_PW]
     runs += [{"chute": {"angle_deg": a}} for a in (26.0, 27.0, 28.0, 30.0)]
     runs += [{"chute": {"height": h}} for h in (40.0, 80.0, 100.0)]
     runs += [_gravity_variation(LETTER_BASE, g) for g in (19.62, 98.1)]
@@ -368,12 +369,11 @@ DT_STUDY_SEEDS = (1, 2)
 
 def _dt_study_variations():
     """Both shapes at DT_STUDY_MU_PW and every step; other deposits at the two extreme steps."""
-    grains = (LETTER_GRAIN, {"shape": "regular", "elliptic_factor": 1.0, "vertex_axis": None})
     runs = [{"particles": grain, "base": {"friction": m}, "solver": {"dt_scaled": dt}}
-            for dt in DT_STUDY_STEPS for grain in grains for m in DT_STUDY_MU_PW]
+            for dt in DT_STUDY_STEPS for grain in LETTER_GRAINS for m in DT_STUDY_MU_PW]
     runs += [{"particles": grain, "base": {"friction": m}, "solver": {"dt_scaled": dt}, "run": {"seed": seed}}
              for seed in DT_STUDY_SEEDS for dt in (DT_STUDY_STEPS[0], DT_STUDY_STEPS[-1])
-             for grain in grains for m in DT_STUDY_MU_PW]
+             for grain in LETTER_GRAINS for m in DT_STUDY_MU_PW]
     return tuple(runs)
 
 
@@ -575,11 +575,15 @@ def _recorded(out_dir, name, config, max_extensions):
     out_dir, run_id = Path(out_dir), config.run_id()
     if any(row["name"] == name and row["run_id"] == run_id for row in read_rows(out_dir / "failures.csv")):
         return True
-    for row in read_rows(out_dir / "runs.csv"):
-        if row["name"] == name and row["run_id"] == run_id:
-            extensions = round((row["duration"] - config.run.duration) / config.run.averaging_window)
-            return bool(row["steady"]) or not row["flowing"] or extensions >= max_extensions
-    return False
+    return any(row["name"] == name and row["run_id"] == run_id and _final(row, config, max_extensions)
+               for row in read_rows(out_dir / "runs.csv"))
+
+
+def _final(row, config, max_extensions):
+    """Whether a runs.csv row of ``config`` is final: steady, at rest, or lengthened ``max_extensions``
+    averaging windows."""
+    extensions = round((row["duration"] - config.run.duration) / config.run.averaging_window)
+    return bool(row["steady"]) or not row["flowing"] or extensions >= max_extensions
 
 
 def _run_one(config_toml, run_path, name, out_dir, velocity_drift_bound, max_extensions):
@@ -660,8 +664,7 @@ def adopt_shared_runs(preset, configs, root):
             profile = other / "profiles" / f"{row['name']}.npz"
             if name is None or not profile.exists():
                 continue
-            extensions = round((row["duration"] - configs[name].run.duration) / configs[name].run.averaging_window)
-            if not (row["steady"] or not row["flowing"] or extensions >= spec.max_extensions):
+            if not _final(row, configs[name], spec.max_extensions):
                 continue
             (out_dir / "profiles").mkdir(parents=True, exist_ok=True)
             with atomic_write(out_dir / "profiles" / f"{name}.npz") as temporary:
